@@ -1,0 +1,162 @@
+"""The ``inerter`` command line: a thin layer over the public API.
+
+Bad input prints one line ``inerter: error: …`` naming the argument and the value, and
+exits with status 2; nothing already written is touched (results are written
+atomically).
+"""
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import click
+
+from ._errors import InerterError
+
+__all__ = ["main", "cli"]
+
+
+class _Group(click.Group):
+    """A group whose usage errors are one line and exit 2."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            return super().main(args=args, prog_name=prog_name or "inerter",
+                                complete_var=complete_var, standalone_mode=False, **extra)
+        except click.exceptions.Exit as exc:
+            sys.exit(exc.exit_code)
+        except click.exceptions.Abort:
+            click.echo("inerter: aborted", err=True)
+            sys.exit(130)
+        except click.ClickException as exc:
+            click.echo(f"inerter: error: {_one_line(exc.format_message())}", err=True)
+            sys.exit(2)
+        except (InerterError, ValueError, TypeError, OSError) as exc:
+            click.echo(f"inerter: error: {_one_line(str(exc))}", err=True)
+            sys.exit(2)
+
+
+def _one_line(msg: str) -> str:
+    return " ".join(str(msg).split())
+
+
+def _finite(ctx, param, value):
+    if value is not None and not math.isfinite(value):
+        raise click.BadParameter(f"must be finite, got {value!r}.", param=param)
+    return value
+
+
+def _positive(ctx, param, value):
+    _finite(ctx, param, value)
+    if value is not None and value <= 0:
+        raise click.BadParameter(f"must be positive, got {value!r}.", param=param)
+    return value
+
+
+def _nonneg(ctx, param, value):
+    _finite(ctx, param, value)
+    if value is not None and value < 0:
+        raise click.BadParameter(f"must be >= 0, got {value!r}.", param=param)
+    return value
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="inerter")
+def cli():
+    """Semi-active MR inerters: design, simulate, identify, control."""
+
+
+@cli.command()
+def design():
+    """Print the default prototype's design summary (derived b, c_vis, F_MR(I), …)."""
+    from .device import PROTOTYPE
+
+    click.echo(PROTOTYPE.summary_text())
+
+
+@cli.command()
+@click.option("--amplitude", type=float, default=0.02, show_default=True, callback=_positive,
+              help="Displacement amplitude of the driven end [m].")
+@click.option("--frequency", type=float, default=1.0, show_default=True, callback=_positive,
+              help="Excitation frequency [Hz].")
+@click.option("--current", type=float, default=None, callback=_nonneg,
+              help="Coil current [A]: F_MR from the device chain (field part + viscous part). "
+              "Default 0 A.")
+@click.option("--mr-force", type=float, default=None, callback=_nonneg,
+              help="Constant MR force magnitude F_MR [N] as in eq. 7 (no separate viscous part).")
+@click.option("--friction", type=float, default=None, callback=_nonneg,
+              help="Inherent friction f [N] (prototype: 310).")
+@click.option("--inertance", type=float, default=None, callback=_nonneg,
+              help="Inertance b [kg] (prototype: 600).")
+@click.option("--screw-stiffness", type=float, default=None, callback=_positive,
+              help="Ball-screw stiffness k_s [N/m] (prototype: 5.5e6).")
+@click.option("--screw-damping", type=float, default=None, callback=_nonneg,
+              help="Ball-screw damping c_s [N s/m] (prototype: 7000).")
+@click.option("--model", type=click.Choice(["nonlinear", "ideal"]), default="nonlinear",
+              show_default=True, help="Eq. 7 (with the screw) or eq. 6.")
+@click.option("--duration", type=float, default=10.0, show_default=True, callback=_positive,
+              help="Simulated time [s].")
+@click.option("--dt-out", type=float, default=1e-3, show_default=True, callback=_positive,
+              help="Output step [s].")
+@click.option("--output", type=click.Path(dir_okay=False), required=True,
+              help="CSV file to write.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Also draw force-time, force-displacement and force-velocity to this image.")
+def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stiffness,
+        screw_damping, model, duration, dt_out, output, plot):
+    """Simulate the paper's test rig: a sine on one end, the force at the fixed end.
+
+    Writes a CSV with time_s, x1_m, x1_velocity_m_s, x1_acceleration_m_s2, force_N,
+    mr_force_N, friction_force_N, inerter_force_N, x2_m (nonlinear model) and mode
+    (+1/-1 slipping, 0 sticking).
+    """
+    from dataclasses import replace
+
+    from .device import PROTOTYPE
+    from .io import save_figure, write_csv
+    from .systems import RigSetup, SAIModel, run_rig
+
+    if current is not None and mr_force is not None:
+        raise click.UsageError("give either --current or --mr-force, not both.")
+    sai = SAIModel.from_device(PROTOTYPE, current=current or 0.0, model=model)
+    if mr_force is not None:
+        sai = replace(sai, mr_force=mr_force, viscous=0.0)
+    over = {k: v for k, v in (("friction", friction), ("inertance", inertance),
+                              ("screw_stiffness", screw_stiffness),
+                              ("screw_damping", screw_damping)) if v is not None}
+    sai = replace(sai, **over)
+    setup = RigSetup(amplitude=amplitude, frequency=frequency, sai=sai)
+    res = run_rig(setup, duration=duration, dt=dt_out)
+    write_csv(res.to_frame(), output)
+    msg = (f"wrote {output}: {len(res.time)} samples, peak force "
+           f"{abs(res.force[res.steady()]).max():.1f} N over the last cycle, "
+           f"{res.result.n_events} stick/slip events")
+    if plot:
+        from .plotting import rig_loops
+
+        fig, _ = rig_loops(res, cycles=2, title=f"rig: {amplitude * 1e3:g} mm, {frequency:g} Hz, "
+                           f"f + F_MR = {sai.bound:.0f} N, {model}")
+        save_figure(fig, plot, dpi=110)
+        msg += f"; plot {plot}"
+    click.echo(msg)
+
+
+@cli.command()
+@click.option("--output", type=click.Path(file_okay=False), default="report", show_default=True,
+              help="Folder for report.md and the figures.")
+def reproduce(output):
+    """Regenerate the paper's figures and check its statements (writes DIR/report.md)."""
+    from .report import reproduce as _reproduce
+
+    click.echo(f"reproducing Zhong et al. (2019) into {output}/ ...")
+    path = _reproduce(Path(output), progress=click.echo)
+    click.echo(f"wrote {path}")
+
+
+def main():  # console-script entry point
+    cli.main()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,191 @@
+"""Compile a :class:`~inerter.network.Network` into the flat arrays of the engine."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._errors import InerterValueError
+from ..network import GROUND, Damper, ForceElement, Friction, Inerter, Network, Spring
+from . import _kernels as _k
+
+__all__ = ["CompiledSystem", "compile_network"]
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledSystem:
+    """A network as matrices and index maps (what the kernels read).
+
+    Coordinates are ordered free nodes first, then driven nodes.  ``mats`` is the tuple
+    of matrices indexed by the ``I_*`` constants of :mod:`inerter.engine._kernels`.
+    """
+
+    network: Network = field(repr=False)
+    free: tuple
+    driven: tuple
+    friction: tuple
+    actuators: tuple
+    mats: tuple = field(repr=False)
+    M: np.ndarray = field(repr=False)  # full mass/inertance matrix (free+driven)
+    C: np.ndarray = field(repr=False)
+    K: np.ndarray = field(repr=False)
+    src_kind: np.ndarray = field(repr=False)
+    src_par: np.ndarray = field(repr=False)
+    fsrc_kind: np.ndarray = field(repr=False)
+    fsrc_par: np.ndarray = field(repr=False)
+    table: np.ndarray = field(repr=False)
+    kinematic: np.ndarray = field(repr=False)
+    bounds: np.ndarray = field(repr=False)
+    forces: np.ndarray = field(repr=False)
+
+    @property
+    def coords(self) -> tuple:
+        return self.free + self.driven
+
+    @property
+    def n_free(self) -> int:
+        return len(self.free)
+
+
+def _incidence(el, index, n):
+    g = np.zeros(n)
+    if el.i != GROUND:
+        g[index[el.i]] += 1.0
+    if el.j != GROUND:
+        g[index[el.j]] -= 1.0
+    return g
+
+
+def _check_connected(net: Network) -> None:
+    used = {GROUND}
+    for el in net.elements.values():
+        used.update((el.i, el.j))
+    for n in net.nodes:
+        if n not in used:
+            raise InerterValueError(f"node {n!r} is not connected to any element.")
+
+
+def compile_network(net: Network) -> CompiledSystem:
+    """Check ``net`` and turn it into a :class:`CompiledSystem`.
+
+    Raises
+    ------
+    InerterValueError
+        For a dangling node, or a free node with no inertance path (no mass and no
+        inerter linking it to mass, ground or a driven node): its acceleration would
+        be undefined.
+    """
+    if not isinstance(net, Network):
+        raise InerterValueError(f"expected a Network, got {type(net).__name__}.")
+    _check_connected(net)
+    free = tuple(net.free_nodes())
+    driven = tuple(net.driven_nodes())
+    coords = free + driven
+    index = {n: k for k, n in enumerate(coords)}
+    n = len(coords)
+    nf = len(free)
+    M = np.zeros((n, n))
+    C = np.zeros((n, n))
+    K = np.zeros((n, n))
+    for name, node in net.nodes.items():
+        if name != GROUND:
+            M[index[name], index[name]] += node.mass
+    for el in net.elements.values():
+        g = _incidence(el, index, n)
+        if isinstance(el, Inerter):
+            M += el.b * np.outer(g, g)
+        elif isinstance(el, Damper):
+            C += el.c * np.outer(g, g)
+        elif isinstance(el, Spring):
+            K += el.k * np.outer(g, g)
+    fric = net.elements_of(Friction)
+    acts = net.elements_of(ForceElement)
+    G = np.array([_incidence(e, index, n) for e in fric]).reshape(len(fric), n).T
+    U = np.array([_incidence(e, index, n) for e in acts]).reshape(len(acts), n).T
+
+    Mff = M[:nf, :nf]
+    for k, name in enumerate(free):
+        if Mff[k, k] <= 0.0:
+            raise InerterValueError(
+                f"free node {name!r} has no mass and no inerter: give it a mass, connect an "
+                "inerter, or drive it."
+            )
+    try:
+        np.linalg.cholesky(Mff)
+        Minv = np.linalg.inv(Mff)
+    except np.linalg.LinAlgError:
+        raise InerterValueError(
+            "the free nodes " + ", ".join(repr(f) for f in free) + " have no inertance path "
+            "to ground, a mass or a driven node (singular mass matrix)."
+        ) from None
+    Minv = 0.5 * (Minv + Minv.T)
+    Gf, Gp = G[:nf], G[nf:]
+    MinvG = Minv @ Gf
+    Del = Gf.T @ MinvG
+    kin = np.array([1 if np.all(Gf[:, e] == 0) else 0 for e in range(len(fric))], dtype=np.int64)
+
+    # sources
+    tables = []
+    off = 0
+
+    def pack(sig):
+        nonlocal off
+        kind, par, table = sig._kernel()
+        par = par.copy()
+        if kind in (_k.SRC_SPLINE, _k.SRC_MULTISINE):
+            par[0] += off
+        if table.size:
+            tables.append(table)
+            off += table.size
+        return kind, par
+
+    src = [pack(net.prescribed[d]) for d in driven]
+    fsrc_nodes = list(net.forces)
+    fsrc = [pack(net.forces[d]) for d in fsrc_nodes]
+    FsF = np.zeros((nf, len(fsrc_nodes)))
+    for q, node in enumerate(fsrc_nodes):
+        FsF[index[node], q] = 1.0
+    table = np.concatenate(tables) if tables else np.zeros(1)
+
+    def c2(a):
+        return np.ascontiguousarray(a, dtype=np.float64).reshape(a.shape)
+
+    mats = [None] * _k.N_MATS
+    mats[_k.I_MINV] = Minv
+    mats[_k.I_CFF] = C[:nf, :nf]
+    mats[_k.I_KFF] = K[:nf, :nf]
+    mats[_k.I_MFP] = M[:nf, nf:]
+    mats[_k.I_CFP] = C[:nf, nf:]
+    mats[_k.I_KFP] = K[:nf, nf:]
+    mats[_k.I_GF] = Gf
+    mats[_k.I_GP] = Gp
+    mats[_k.I_UF] = U[:nf]
+    mats[_k.I_UP] = U[nf:]
+    mats[_k.I_MPF] = M[nf:, :nf]
+    mats[_k.I_MPP] = M[nf:, nf:]
+    mats[_k.I_CPF] = C[nf:, :nf]
+    mats[_k.I_CPP] = C[nf:, nf:]
+    mats[_k.I_KPF] = K[nf:, :nf]
+    mats[_k.I_KPP] = K[nf:, nf:]
+    mats[_k.I_MINVG] = MinvG
+    mats[_k.I_DEL] = Del
+    mats[_k.I_FSF] = FsF
+    return CompiledSystem(
+        network=net,
+        free=free,
+        driven=driven,
+        friction=tuple(e.name for e in fric),
+        actuators=tuple(e.name for e in acts),
+        mats=tuple(c2(m) for m in mats),
+        M=M,
+        C=C,
+        K=K,
+        src_kind=np.array([s[0] for s in src], dtype=np.int64),
+        src_par=c2(np.array([s[1] for s in src]).reshape(len(src), _k.N_SRC_PAR)),
+        fsrc_kind=np.array([s[0] for s in fsrc], dtype=np.int64),
+        fsrc_par=c2(np.array([s[1] for s in fsrc]).reshape(len(fsrc), _k.N_SRC_PAR)),
+        table=c2(table),
+        kinematic=kin,
+        bounds=np.array([e.bound for e in fric], dtype=float),
+        forces=np.array([e.force for e in acts], dtype=float),
+    )

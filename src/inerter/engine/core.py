@@ -1,0 +1,586 @@
+"""The engine's entry points: :func:`simulate`, :func:`simulate_batch` and the result."""
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+from typing import Mapping, Protocol, Sequence
+
+import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _dop
+
+from .._errors import InerterTypeError, InerterValueError, SimulationError
+from ..network import GROUND, Damper, ForceElement, Friction, Inerter, Network, Spring
+from . import _kernels as _k
+from .compile import CompiledSystem, compile_network
+
+__all__ = [
+    "METHODS",
+    "STATUS_MESSAGES",
+    "Controller",
+    "Measurement",
+    "SimulationResult",
+    "simulate",
+    "simulate_batch",
+]
+
+
+def _tableau_dop853():
+    ns = _dop.N_STAGES
+    return (
+        np.ascontiguousarray(_dop.A[:ns, :ns]),
+        np.ascontiguousarray(_dop.B),
+        np.ascontiguousarray(_dop.C[:ns]),
+    )
+
+
+def _tableau_rk4():
+    A = np.zeros((4, 4))
+    A[1, 0] = 0.5
+    A[2, 1] = 0.5
+    A[3, 2] = 1.0
+    return A, np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6]), np.array([0.0, 0.5, 0.5, 1.0])
+
+
+#: Fixed-step explicit Runge-Kutta tableaus between events: name -> (A, b, c, order).
+METHODS = {
+    "dop853": (*_tableau_dop853(), 8),
+    "rk4": (*_tableau_rk4(), 4),
+}
+
+STATUS_MESSAGES = {
+    _k.STATUS_OK: "ok",
+    _k.STATUS_ZENO: f"more than {_k.MAX_EVENTS_PER_STEP} events in one step (Zeno behaviour?)",
+    _k.STATUS_LCP: "no exactly consistent stick/slip assignment at an event (redundant friction "
+    "elements?); the least violating one was used",
+    _k.STATUS_NONFINITE: "the state became NaN or infinite (unstable network or step too large)",
+}
+
+
+class Controller(Protocol):
+    """What the engine needs of a controller.
+
+    ``sample_period`` [s] is a multiple of the engine's internal step; at ``t0`` and then
+    every period the engine calls ``controller(measurement)`` and holds what it returns
+    (zero-order hold) until the next sample: a mapping from element names to values, a
+    friction element's ``bound`` [N] or a force element's ``force`` [N].
+    """
+
+    sample_period: float
+
+    def __call__(self, m: "Measurement") -> Mapping[str, float]: ...
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """The state of the network at a controller sample (what sensors could report)."""
+
+    t: float
+    _index: dict = field(repr=False)
+    _x: np.ndarray = field(repr=False)
+    _v: np.ndarray = field(repr=False)
+    _a: np.ndarray = field(repr=False)
+    friction_force: dict = field(default_factory=dict)
+    actuator_force: dict = field(default_factory=dict)
+
+    def _get(self, arr, node):
+        if node == GROUND:
+            return 0.0
+        try:
+            return float(arr[self._index[node]])
+        except KeyError:
+            raise InerterValueError(f"unknown node {node!r}.") from None
+
+    def x(self, node: str) -> float:
+        """Displacement of ``node`` [m]."""
+        return self._get(self._x, node)
+
+    def v(self, node: str) -> float:
+        """Velocity of ``node`` [m/s]."""
+        return self._get(self._v, node)
+
+    def a(self, node: str) -> float:
+        """Acceleration of ``node`` [m/s²]."""
+        return self._get(self._a, node)
+
+    def relative(self, i: str, j: str) -> tuple[float, float, float]:
+        """Relative displacement, velocity and acceleration ``(i − j)``."""
+        return (self.x(i) - self.x(j), self.v(i) - self.v(j), self.a(i) - self.a(j))
+
+
+@dataclass(eq=False)
+class SimulationResult:
+    """Time series of one run (python-control's ``TimeResponseData`` in spirit).
+
+    Attributes
+    ----------
+    time : ndarray (n,)
+        Output times [s].
+    coords : tuple of str
+        Node names, the columns of ``x``, ``v``, ``a``.
+    x, v, a : ndarray (n, ncoords)
+        Node displacements [m], velocities [m/s], accelerations [m/s²].
+    forces : dict of ndarray
+        Every element's tension [N] (force on its ``j`` node; see :mod:`inerter.network`).
+    modes : ndarray (n, nfriction) of int8
+        Friction elements' modes: +1 / −1 slipping with that sign, 0 sticking.
+    bounds : ndarray (n, nfriction)
+        Friction bounds in force at each output time [N].
+    energy : dict of ndarray
+        Cumulative ``damping_J``, ``friction_J``, ``actuators_J`` (absorbed), ``input_J``
+        (work of the sources), ``stored_J`` (kinetic + inertance + spring energy, minus its
+        initial value) and ``balance_J`` (input − stored − dissipated: zero up to
+        integration error).
+    n_events, n_steps : int
+        Mode switches located; Runge-Kutta steps taken (including event location).
+    status : int
+        0 when the run succeeded; see ``STATUS_MESSAGES``.
+    """
+
+    time: np.ndarray
+    coords: tuple
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    forces: dict
+    friction: tuple
+    modes: np.ndarray
+    bounds: np.ndarray
+    energy: dict
+    n_events: int
+    n_steps: int
+    status: int
+    wall_time: float
+    system: CompiledSystem = field(repr=False)
+
+    @property
+    def message(self) -> str:
+        return STATUS_MESSAGES.get(self.status, "unknown status")
+
+    @property
+    def success(self) -> bool:
+        return self.status == _k.STATUS_OK
+
+    def _col(self, node):
+        if node == GROUND:
+            return None
+        try:
+            return self.coords.index(node)
+        except ValueError:
+            raise InerterValueError(f"unknown node {node!r}.") from None
+
+    def node(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Displacement, velocity, acceleration of one node."""
+        k = self._col(name)
+        if k is None:
+            z = np.zeros_like(self.time)
+            return z, z, z
+        return self.x[:, k], self.v[:, k], self.a[:, k]
+
+    def relative(self, i: str, j: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Relative displacement, velocity and acceleration ``i − j``."""
+        xi, vi, ai = self.node(i)
+        xj, vj, aj = self.node(j)
+        return xi - xj, vi - vj, ai - aj
+
+    def transmitted_force(self, node: str = GROUND) -> np.ndarray:
+        """Force the elements exert on ``node`` [N] (at the ground: the load cell)."""
+        total = np.zeros_like(self.time)
+        for el in self.system.network.elements.values():
+            if el.j == node:
+                total = total + self.forces[el.name]
+            if el.i == node:
+                total = total - self.forces[el.name]
+        return total
+
+    def mode(self, element: str) -> np.ndarray:
+        """Mode history of one friction element."""
+        try:
+            return self.modes[:, self.friction.index(element)]
+        except ValueError:
+            raise InerterValueError(f"{element!r} is not a friction element.") from None
+
+    def to_pandas(self):
+        """A :class:`pandas.DataFrame` indexed by ``time_s`` with units in the column names."""
+        import pandas as pd
+
+        cols = {}
+        for k, n in enumerate(self.coords):
+            cols[f"{n}_m"] = self.x[:, k]
+            cols[f"{n}_velocity_m_s"] = self.v[:, k]
+            cols[f"{n}_acceleration_m_s2"] = self.a[:, k]
+        for name, f in self.forces.items():
+            cols[f"{name}_force_N"] = f
+        for k, n in enumerate(self.friction):
+            cols[f"{n}_mode"] = self.modes[:, k]
+        for name, e in self.energy.items():
+            cols[f"energy_{name}"] = e
+        return pd.DataFrame(cols, index=pd.Index(self.time, name="time_s"))
+
+
+# ---------------------------------------------------------------------------------
+def _as_system(system) -> CompiledSystem:
+    if isinstance(system, CompiledSystem):
+        return system
+    if isinstance(system, Network):
+        return compile_network(system)
+    raise InerterTypeError(f"expected a Network or CompiledSystem, got {type(system).__name__}.")
+
+
+def _grid(duration, dt, substeps, t0):
+    for name, val in (("duration", duration), ("dt", dt), ("t0", t0)):
+        if not isinstance(val, (int, float, np.floating)) or not math.isfinite(float(val)):
+            raise InerterValueError(f"`{name}` must be a finite number, got {val!r}.")
+    if duration <= 0:
+        raise InerterValueError(f"`duration` must be positive, got {duration!r}.")
+    if dt <= 0:
+        raise InerterValueError(f"`dt` must be positive, got {dt!r}.")
+    if not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise InerterValueError(f"`substeps` must be an integer >= 1, got {substeps!r}.")
+    n_out = duration / dt
+    if abs(n_out - round(n_out)) > 1e-6 * max(1.0, n_out):
+        raise InerterValueError(
+            f"`duration` ({duration}) must be a whole number of output steps `dt` ({dt})."
+        )
+    n_out = int(round(n_out))
+    return n_out, float(dt) / substeps
+
+
+def _initial_state(sys: CompiledSystem, x0, v0):
+    nf = sys.n_free
+    y = np.zeros(2 * nf + _k.N_ENERGY)
+    for vec, off, what in ((x0, 0, "x0"), (v0, nf, "v0")):
+        if vec is None:
+            continue
+        if not isinstance(vec, Mapping):
+            raise InerterTypeError(f"`{what}` must be a mapping of free node -> value.")
+        for node, val in vec.items():
+            if node not in sys.free:
+                raise InerterValueError(f"`{what}`: {node!r} is not a free node.")
+            y[off + sys.free.index(node)] = float(val)
+    return y
+
+
+def _method(method):
+    try:
+        A, B, C, _ = METHODS[method]
+    except KeyError:
+        raise InerterValueError(
+            f"`method` must be one of {sorted(METHODS)}, got {method!r}."
+        ) from None
+    return A, B, C
+
+
+def _driven_kinematics(sys: CompiledSystem, t):
+    net = sys.network
+    out = [net.prescribed[d].evaluate(t) for d in sys.driven]
+    if not out:
+        z = np.zeros((t.size, 0))
+        return z, z, z
+    return tuple(np.column_stack([o[i] for o in out]) for i in range(3))
+
+
+def _finish(sys, t, X, V, Acc, PHI, MODES, EN, BOUNDS, UHIST, counters, wall) -> SimulationResult:
+    xd, vd, ad = _driven_kinematics(sys, t)
+    x = np.hstack([X, xd])
+    v = np.hstack([V, vd])
+    a = np.hstack([Acc, ad])
+    index = {n: k for k, n in enumerate(sys.coords)}
+
+    def rel(arr, el):
+        r = np.zeros(t.size)
+        if el.i != GROUND:
+            r = r + arr[:, index[el.i]]
+        if el.j != GROUND:
+            r = r - arr[:, index[el.j]]
+        return r
+
+    forces = {}
+    for el in sys.network.elements.values():
+        if isinstance(el, Spring):
+            forces[el.name] = el.k * rel(x, el)
+        elif isinstance(el, Damper):
+            forces[el.name] = el.c * rel(v, el)
+        elif isinstance(el, Inerter):
+            forces[el.name] = el.b * rel(a, el)
+        elif isinstance(el, Friction):
+            forces[el.name] = PHI[:, sys.friction.index(el.name)].copy()
+        elif isinstance(el, ForceElement):
+            forces[el.name] = UHIST[:, sys.actuators.index(el.name)].copy()
+    stored = 0.5 * np.einsum("ti,ij,tj->t", v, sys.M, v) + 0.5 * np.einsum(
+        "ti,ij,tj->t", x, sys.K, x
+    )
+    stored = stored - stored[0]
+    energy = {
+        "damping_J": EN[:, 0].copy(),
+        "friction_J": EN[:, 1].copy(),
+        "actuators_J": EN[:, 2].copy(),
+        "input_J": EN[:, 3].copy(),
+        "stored_J": stored,
+    }
+    energy["balance_J"] = energy["input_J"] - stored - EN[:, 0] - EN[:, 1] - EN[:, 2]
+    return SimulationResult(
+        time=t,
+        coords=sys.coords,
+        x=x,
+        v=v,
+        a=a,
+        forces=forces,
+        friction=sys.friction,
+        modes=MODES.astype(np.int8),
+        bounds=BOUNDS,
+        energy=energy,
+        n_events=int(counters[0]),
+        n_steps=int(counters[1]),
+        status=int(counters[2]),
+        wall_time=wall,
+        system=sys,
+    )
+
+
+def _apply_command(sys: CompiledSystem, command, bounds, uforce):
+    if command is None:
+        return
+    if not isinstance(command, Mapping):
+        raise InerterTypeError("a controller must return a mapping of element name -> value.")
+    for name, val in command.items():
+        val = float(val)
+        if not math.isfinite(val):
+            raise InerterValueError(f"controller set {name!r} to a non-finite value {val!r}.")
+        if name in sys.friction:
+            if val < 0:
+                raise InerterValueError(f"controller set bound of {name!r} negative: {val!r}.")
+            bounds[sys.friction.index(name)] = val
+        elif name in sys.actuators:
+            uforce[sys.actuators.index(name)] = val
+        else:
+            raise InerterValueError(
+                f"controller set {name!r}, which is neither a friction nor a force element."
+            )
+
+
+def simulate(
+    system,
+    *,
+    duration: float,
+    dt: float = 1e-3,
+    substeps: int = 1,
+    method: str = "dop853",
+    t0: float = 0.0,
+    x0: Mapping[str, float] | None = None,
+    v0: Mapping[str, float] | None = None,
+    controller: Controller | None = None,
+    raise_on_failure: bool = True,
+) -> SimulationResult:
+    """Simulate a network with exact stick-slip.
+
+    Parameters
+    ----------
+    system : Network or CompiledSystem
+        What to simulate.
+    duration : float
+        Length of the run [s]; a whole number of output steps.
+    dt : float
+        Output step [s] (default 1 ms).  Outputs are on the grid ``t0 + k·dt``.
+    substeps : int
+        Internal Runge-Kutta steps per output step (default 1).
+    method : {"dop853", "rk4"}
+        Fixed-step tableau between events (orders 8 and 4).
+    t0 : float
+        Start time [s].
+    x0, v0 : mapping, optional
+        Initial displacement [m] / velocity [m/s] of free nodes (default 0: at rest).
+    controller : Controller, optional
+        Called every ``controller.sample_period`` with a :class:`Measurement`; sets
+        friction bounds and actuator forces (zero-order hold).
+    raise_on_failure : bool
+        Raise :class:`SimulationError` when the run fails (default) instead of
+        returning a result with a nonzero ``status``.
+
+    Returns
+    -------
+    SimulationResult
+
+    Examples
+    --------
+    A mass on a spring released from 1 cm oscillates at √(k/m):
+
+    >>> from inerter.network import Network
+    >>> net = Network(); net.add_node("m", mass=1.0)
+    >>> net.add_spring("k", "m", "ground", 4 * 3.141592653589793**2)
+    >>> r = simulate(net, duration=1.0, x0={"m": 0.01})
+    >>> round(float(r.node("m")[0][-1]), 9)
+    0.01
+    """
+    sys = _as_system(system)
+    n_out, h = _grid(duration, dt, substeps, t0)
+    A, B, C = _method(method)
+    y = _initial_state(sys, x0, v0)
+    nf = sys.n_free
+    nfr = len(sys.friction)
+    nu = len(sys.actuators)
+    X = np.zeros((n_out + 1, nf))
+    V = np.zeros((n_out + 1, nf))
+    Acc = np.zeros((n_out + 1, nf))
+    PHI = np.zeros((n_out + 1, nfr))
+    MODES = np.zeros((n_out + 1, nfr), dtype=np.int64)
+    EN = np.zeros((n_out + 1, _k.N_ENERGY))
+    BOUNDS = np.zeros((n_out + 1, nfr))
+    UHIST = np.zeros((n_out + 1, nu))
+    probe = (
+        np.zeros((1, nf)),
+        np.zeros((1, nf)),
+        np.zeros((1, nf)),
+        np.zeros((1, nfr)),
+        np.zeros((1, nfr), dtype=np.int64),
+        np.zeros((1, _k.N_ENERGY)),
+    )
+    # initial modes: slip in the direction of motion, 0 (to be resolved) at rest
+    mode = np.zeros(nfr, dtype=np.int64)
+    bounds = sys.bounds.copy()
+    uforce = sys.forces.copy()
+    counters = np.zeros(4, dtype=np.int64)
+    n_steps_total = n_out * substeps
+    if controller is None:
+        segments = [(0, n_steps_total)]
+    else:
+        period = getattr(controller, "sample_period", None)
+        if not isinstance(period, (int, float)) or not period > 0:
+            raise InerterValueError(f"controller `sample_period` must be positive, got {period!r}.")
+        m = period / h
+        if abs(m - round(m)) > 1e-6 * max(1.0, m):
+            raise InerterValueError(
+                f"controller `sample_period` ({period}) must be a multiple of the internal step "
+                f"({h})."
+            )
+        m = int(round(m))
+        segments = [(i, min(i + m, n_steps_total)) for i in range(0, n_steps_total, m)]
+    index = {n: k for k, n in enumerate(sys.coords)}
+    start = _time.perf_counter()
+    _init_modes(sys, y, mode, t0)
+    probe_ready = False
+    for i0, i1 in segments:
+        if controller is not None:
+            if not probe_ready:
+                # state at t0 for the very first sample
+                _k.run_segment(sys.mats, sys.src_kind, sys.src_par, sys.fsrc_kind, sys.fsrc_par,
+                               sys.table, bounds, uforce, sys.kinematic, A, B, C, float(t0), h,
+                               0, 0, substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters,
+                               False, *probe)
+                probe_ready = True
+            t_now = t0 + i0 * h
+            xd, vd, ad = (q[0] for q in _driven_kinematics(sys, np.array([t_now])))
+            meas = Measurement(
+                t=t_now,
+                _index=index,
+                _x=np.concatenate([probe[0][0], xd]),
+                _v=np.concatenate([probe[1][0], vd]),
+                _a=np.concatenate([probe[2][0], ad]),
+                friction_force={n: float(probe[3][0, k]) for k, n in enumerate(sys.friction)},
+                actuator_force={n: float(uforce[k]) for k, n in enumerate(sys.actuators)},
+            )
+            _apply_command(sys, controller(meas), bounds, uforce)
+        k0 = (i0 + substeps - 1) // substeps
+        last = i1 == n_steps_total
+        k1 = i1 // substeps + 1 if last else (i1 + substeps - 1) // substeps
+        BOUNDS[k0:k1] = bounds
+        UHIST[k0:k1] = uforce
+        _k.run_segment(sys.mats, sys.src_kind, sys.src_par, sys.fsrc_kind, sys.fsrc_par,
+                       sys.table, bounds, uforce, sys.kinematic, A, B, C, float(t0), h, i0, i1,
+                       substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters, last, *probe)
+        if counters[2] in (_k.STATUS_ZENO, _k.STATUS_NONFINITE):
+            break
+    wall = _time.perf_counter() - start
+    t = t0 + dt * np.arange(n_out + 1)
+    res = _finish(sys, t, X, V, Acc, PHI, MODES, EN, BOUNDS, UHIST, counters, wall)
+    if raise_on_failure and res.status in (_k.STATUS_ZENO, _k.STATUS_NONFINITE):
+        raise SimulationError(f"simulation failed at t <= {t[-1]:g} s: {res.message}.")
+    return res
+
+
+def _init_modes(sys: CompiledSystem, y, mode, t0):
+    """Slip in the direction of the initial relative velocity; 0 (resolved by the
+    kernel's complementarity step) where an element starts at rest."""
+    nf = sys.n_free
+    Gf = sys.mats[_k.I_GF]
+    Gp = sys.mats[_k.I_GP]
+    vp = np.array([float(sys.network.prescribed[d].evaluate(t0)[1]) for d in sys.driven])
+    for e in range(len(sys.friction)):
+        w = float(Gf[:, e] @ y[nf:2 * nf]) + (float(Gp[:, e] @ vp) if vp.size else 0.0)
+        mode[e] = 1 if w > 0 else (-1 if w < 0 else 0)
+
+
+def simulate_batch(
+    systems: Sequence,
+    *,
+    duration: float,
+    dt: float = 1e-3,
+    substeps: int = 1,
+    method: str = "dop853",
+    t0: float = 0.0,
+) -> list[SimulationResult]:
+    """Run many networks of one structure in one compiled, multi-threaded call.
+
+    All ``systems`` must have the same nodes, elements and source kinds (only parameter
+    values differ).  Each result equals the corresponding :func:`simulate` run to
+    round-off; failures are reported per run in ``status``, never raised.
+    """
+    syss = [_as_system(s) for s in systems]
+    if not syss:
+        raise InerterValueError("`systems` must not be empty.")
+    ref = syss[0]
+    for k, s in enumerate(syss[1:], 1):
+        same = (
+            s.free == ref.free
+            and s.driven == ref.driven
+            and s.friction == ref.friction
+            and s.actuators == ref.actuators
+            and np.array_equal(s.src_kind, ref.src_kind)
+            and np.array_equal(s.fsrc_kind, ref.fsrc_kind)
+            and np.array_equal(s.kinematic, ref.kinematic)
+            and all(a.shape == b.shape for a, b in zip(s.mats, ref.mats))
+        )
+        if not same:
+            raise InerterValueError(f"`systems[{k}]` has a different structure from `systems[0]`.")
+    n_out, h = _grid(duration, dt, substeps, t0)
+    A, B, C = _method(method)
+    nb = len(syss)
+    nf = ref.n_free
+    nfr = len(ref.friction)
+    nu = len(ref.actuators)
+    mats3 = tuple(np.ascontiguousarray(np.stack([s.mats[i] for s in syss])) for i in range(_k.N_MATS))
+    ntab = max(s.table.size for s in syss)
+    table2 = np.zeros((nb, ntab))
+    for r, s in enumerate(syss):
+        table2[r, : s.table.size] = s.table
+    src_par3 = np.ascontiguousarray(np.stack([s.src_par for s in syss]))
+    fsrc_par3 = np.ascontiguousarray(np.stack([s.fsrc_par for s in syss]))
+    bounds2 = np.ascontiguousarray(np.stack([s.bounds for s in syss]))
+    uforce2 = np.ascontiguousarray(np.stack([s.forces for s in syss]))
+    y2 = np.zeros((nb, 2 * nf + _k.N_ENERGY))
+    mode2 = np.zeros((nb, nfr), dtype=np.int64)
+    for r, s in enumerate(syss):
+        _init_modes(s, y2[r], mode2[r], t0)
+    X = np.zeros((nb, n_out + 1, nf))
+    V = np.zeros_like(X)
+    Acc = np.zeros_like(X)
+    PHI = np.zeros((nb, n_out + 1, nfr))
+    MODES = np.zeros((nb, n_out + 1, nfr), dtype=np.int64)
+    EN = np.zeros((nb, n_out + 1, _k.N_ENERGY))
+    counters = np.zeros((nb, 4), dtype=np.int64)
+    probes = (np.zeros((nb, 1, nf)), np.zeros((nb, 1, nf)), np.zeros((nb, 1, nf)),
+              np.zeros((nb, 1, nfr)), np.zeros((nb, 1, nfr), dtype=np.int64),
+              np.zeros((nb, 1, _k.N_ENERGY)))
+    start = _time.perf_counter()
+    _k.run_batch(mats3, ref.src_kind, src_par3, ref.fsrc_kind, fsrc_par3, table2, bounds2,
+                 uforce2, ref.kinematic, A, B, C, float(t0), h, n_out * substeps, substeps, y2,
+                 mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
+    wall = (_time.perf_counter() - start) / nb
+    t = t0 + dt * np.arange(n_out + 1)
+    out = []
+    for r, s in enumerate(syss):
+        BOUNDS = np.broadcast_to(s.bounds, (n_out + 1, nfr)).copy()
+        UHIST = np.broadcast_to(s.forces, (n_out + 1, nu)).copy()
+        out.append(_finish(s, t, X[r], V[r], Acc[r], PHI[r], MODES[r], EN[r], BOUNDS, UHIST,
+                           counters[r], wall))
+    return out

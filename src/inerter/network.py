@@ -1,0 +1,310 @@
+"""Mechanical networks: nodes, two-terminal elements, sources, composition.
+
+A network is a set of named nodes (each a displacement coordinate, with or without
+mass) joined by two-terminal elements, plus sources that drive it.  The node named
+``"ground"`` is always there and never moves.
+
+Every element between nodes ``i`` and ``j`` carries a *tension* ``T`` (force on ``j``
+is ``+T``, on ``i`` is ``−T``) that depends on the relative motion
+``Δ = x_i − x_j``:
+
+============== ========================= ==========================================
+element        tension ``T``             parameter
+============== ========================= ==========================================
+Spring         ``k Δ``                   ``k`` stiffness [N/m]
+Damper         ``c Δ'``                  ``c`` damping [N·s/m]
+Inerter        ``b Δ''``                 ``b`` inertance [kg]
+Friction       ``F·Sign(Δ')``            ``bound`` F [N] (Coulomb / MR, set-valued)
+ForceElement   ``u`` (commanded)         ``force`` u [N]
+============== ========================= ==========================================
+
+so the power an element absorbs is ``T·Δ'`` (≥ 0 for dampers and friction).
+
+Examples
+--------
+The paper's SAI (Fig. 7): inerter ∥ friction between the driven end and an internal
+massless node, in series with the screw's stiffness ∥ damping to the fixed end.
+
+>>> from inerter.network import Network
+>>> from inerter.excitation import Sine
+>>> net = Network()
+>>> net.add_node("x1"); net.add_node("x2")
+>>> net.add_inerter("b", "x1", "x2", 600.0)
+>>> net.add_friction("mr", "x1", "x2", 1310.0)
+>>> net.add_spring("ks", "x2", "ground", 5.5e6)
+>>> net.add_damper("cs", "x2", "ground", 7000.0)
+>>> net.prescribe("x1", Sine(amplitude=0.02, frequency=1.0))
+>>> sorted(net.nodes)
+['ground', 'x1', 'x2']
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+from ._errors import InerterTypeError, InerterValueError
+from .excitation import Signal
+
+__all__ = [
+    "GROUND",
+    "Node",
+    "Spring",
+    "Damper",
+    "Inerter",
+    "Friction",
+    "ForceElement",
+    "Network",
+]
+
+GROUND = "ground"
+
+
+def _nonneg(name: str, value, what: str) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InerterTypeError(f"`{what}` of {name!r} must be a number, got {value!r}.") from None
+    if not math.isfinite(value) or value < 0:
+        raise InerterValueError(f"`{what}` of {name!r} must be finite and >= 0, got {value!r}.")
+    return value
+
+
+@dataclass(frozen=True)
+class Node:
+    """A node: a displacement coordinate [m] with a lumped mass [kg] (may be 0)."""
+
+    name: str
+    mass: float = 0.0
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise InerterValueError(f"node names must be non-empty strings, got {self.name!r}.")
+        object.__setattr__(self, "mass", _nonneg(self.name, self.mass, "mass"))
+
+
+@dataclass(frozen=True)
+class _Element:
+    name: str
+    i: str
+    j: str
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise InerterValueError(f"element names must be non-empty strings, got {self.name!r}.")
+        if self.i == self.j:
+            raise InerterValueError(
+                f"element {self.name!r} connects node {self.i!r} to itself."
+            )
+
+
+@dataclass(frozen=True)
+class Spring(_Element):
+    """Linear spring, tension ``k (x_i − x_j)``; ``k`` [N/m]."""
+
+    k: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        object.__setattr__(self, "k", _nonneg(self.name, self.k, "k"))
+
+
+@dataclass(frozen=True)
+class Damper(_Element):
+    """Linear viscous damper, tension ``c (v_i − v_j)``; ``c`` [N·s/m]."""
+
+    c: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        object.__setattr__(self, "c", _nonneg(self.name, self.c, "c"))
+
+
+@dataclass(frozen=True)
+class Inerter(_Element):
+    """Ideal inerter, tension ``b (a_i − a_j)``; ``b`` inertance [kg]."""
+
+    b: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        object.__setattr__(self, "b", _nonneg(self.name, self.b, "b"))
+
+
+@dataclass(frozen=True)
+class Friction(_Element):
+    """Coulomb / MR element: tension in ``bound·Sign(v_i − v_j)`` [N].
+
+    ``Sign`` is set-valued at zero relative velocity: the element sticks while the force
+    needed to keep it stuck stays inside ``[−bound, bound]``.  The bound may be changed
+    during a run by a controller.
+    """
+
+    bound: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        object.__setattr__(self, "bound", _nonneg(self.name, self.bound, "bound"))
+
+
+@dataclass(frozen=True)
+class ForceElement(_Element):
+    """A commanded two-terminal force (an actuator), tension ``force`` [N]."""
+
+    force: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        try:
+            f = float(self.force)
+        except (TypeError, ValueError):
+            raise InerterTypeError(f"`force` of {self.name!r} must be a number.") from None
+        if not math.isfinite(f):
+            raise InerterValueError(f"`force` of {self.name!r} must be finite, got {f!r}.")
+        object.__setattr__(self, "force", f)
+
+
+class Network:
+    """A mechanical network under construction.
+
+    Parameters
+    ----------
+    terminals : tuple of str, optional
+        Names of the nodes by which this network is placed into a host network with
+        :meth:`insert` (for a device: its two ends).  Terminal nodes are created.
+    """
+
+    def __init__(self, terminals: tuple[str, ...] = ()):
+        self.nodes: dict[str, Node] = {GROUND: Node(GROUND)}
+        self.elements: dict[str, _Element] = {}
+        self.prescribed: dict[str, Signal] = {}
+        self.forces: dict[str, Signal] = {}
+        self.terminals = tuple(terminals)
+        for t in self.terminals:
+            if t != GROUND:
+                self.add_node(t)
+
+    # ------------------------------------------------------------------ building
+    def copy(self) -> "Network":
+        """An independent copy."""
+        return copy.deepcopy(self)
+
+    def add_node(self, name: str, mass: float = 0.0) -> None:
+        """Add a node with a lumped ``mass`` [kg] (0 for a massless node)."""
+        if name in self.nodes:
+            raise InerterValueError(f"duplicate node name {name!r}.")
+        self.nodes[name] = Node(name, mass)
+
+    def _add(self, el: _Element) -> None:
+        if el.name in self.elements:
+            raise InerterValueError(f"duplicate element name {el.name!r}.")
+        for end in (el.i, el.j):
+            if end not in self.nodes:
+                raise InerterValueError(f"element {el.name!r} refers to unknown node {end!r}.")
+        self.elements[el.name] = el
+
+    def add_spring(self, name: str, i: str, j: str, k: float) -> None:
+        """Spring of stiffness ``k`` [N/m] between nodes ``i`` and ``j``."""
+        self._add(Spring(name, i, j, k))
+
+    def add_damper(self, name: str, i: str, j: str, c: float) -> None:
+        """Viscous damper of coefficient ``c`` [N·s/m] between ``i`` and ``j``."""
+        self._add(Damper(name, i, j, c))
+
+    def add_inerter(self, name: str, i: str, j: str, b: float) -> None:
+        """Inerter of inertance ``b`` [kg] between ``i`` and ``j``."""
+        self._add(Inerter(name, i, j, b))
+
+    def add_friction(self, name: str, i: str, j: str, bound: float) -> None:
+        """Coulomb / MR element of force bound ``bound`` [N] between ``i`` and ``j``."""
+        self._add(Friction(name, i, j, bound))
+
+    def add_force_element(self, name: str, i: str, j: str, force: float = 0.0) -> None:
+        """Commanded force (actuator) of tension ``force`` [N] between ``i`` and ``j``."""
+        self._add(ForceElement(name, i, j, force))
+
+    def prescribe(self, node: str, signal: Signal) -> None:
+        """Drive ``node`` with the displacement ``signal`` [m]."""
+        self._check_source(node, signal, "prescribe")
+        if node in self.forces:
+            raise InerterValueError(f"node {node!r} has an applied force; it cannot also be driven.")
+        self.prescribed[node] = signal
+
+    def apply_force(self, node: str, signal: Signal) -> None:
+        """Apply the external force ``signal`` [N] to the free ``node``."""
+        self._check_source(node, signal, "apply_force")
+        if node in self.prescribed:
+            raise InerterValueError(f"node {node!r} is driven; a force on it does nothing.")
+        self.forces[node] = signal
+
+    def _check_source(self, node, signal, what):
+        if node == GROUND:
+            raise InerterValueError(f"{what}: the ground node cannot be driven.")
+        if node not in self.nodes:
+            raise InerterValueError(f"{what}: unknown node {node!r}.")
+        if not isinstance(signal, Signal):
+            raise InerterTypeError(f"{what}: `signal` must be a Signal, got {type(signal).__name__}.")
+        if node in self.prescribed or node in self.forces:
+            raise InerterValueError(f"{what}: node {node!r} already has a source.")
+
+    def insert(self, sub: "Network", connect: dict[str, str], prefix: str) -> None:
+        """Place the network ``sub`` into this one.
+
+        Parameters
+        ----------
+        sub : Network
+            The sub-network (for instance a device); its terminals are mapped by
+            ``connect`` and every other node and element is added as
+            ``prefix + "." + name``.
+        connect : dict
+            ``{terminal of sub: node of this network}``; every terminal must be given.
+        prefix : str
+            Name prefix for the inserted nodes and elements.
+        """
+        missing = [t for t in sub.terminals if t not in connect]
+        if missing:
+            raise InerterValueError(f"insert: terminal(s) {missing} of the sub-network not connected.")
+        extra = [t for t in connect if t not in sub.terminals]
+        if extra:
+            raise InerterValueError(f"insert: {extra} are not terminals of the sub-network.")
+        for host in connect.values():
+            if host not in self.nodes:
+                raise InerterValueError(f"insert: unknown host node {host!r}.")
+
+        def mapped(n: str) -> str:
+            if n in connect:
+                return connect[n]
+            if n == GROUND:
+                return GROUND
+            return f"{prefix}.{n}"
+
+        for n, node in sub.nodes.items():
+            if n == GROUND or n in connect:
+                continue
+            self.add_node(mapped(n), node.mass)
+        for el in sub.elements.values():
+            kw = {f: getattr(el, f) for f in el.__dataclass_fields__}
+            kw.update(name=f"{prefix}.{el.name}", i=mapped(el.i), j=mapped(el.j))
+            self._add(type(el)(**kw))
+        for n, s in sub.prescribed.items():
+            self.prescribe(mapped(n), s)
+        for n, s in sub.forces.items():
+            self.apply_force(mapped(n), s)
+
+    # ------------------------------------------------------------------ queries
+    def elements_of(self, kind: type) -> list:
+        """Elements of one class, in insertion order."""
+        return [e for e in self.elements.values() if isinstance(e, kind)]
+
+    def free_nodes(self) -> list[str]:
+        """Nodes that move by the dynamics (not ground, not driven)."""
+        return [n for n in self.nodes if n != GROUND and n not in self.prescribed]
+
+    def driven_nodes(self) -> list[str]:
+        return [n for n in self.nodes if n in self.prescribed]
+
+    def __repr__(self) -> str:
+        return (
+            f"Network({len(self.nodes) - 1} nodes, {len(self.elements)} elements, "
+            f"{len(self.prescribed)} driven, {len(self.forces)} forced)"
+        )

@@ -1,0 +1,79 @@
+"""Figures.  Each function takes ``ax=None`` (or ``axes=None``) and returns what it drew."""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["rig_loops", "force_time"]
+
+
+def _mpl():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps"):
+        try:
+            matplotlib.use("Agg", force=False)
+        except Exception:  # pragma: no cover
+            pass
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def force_time(t, curves: dict, *, ax=None, title: str | None = None):
+    """Force [N] against time [s] for several labelled curves."""
+    plt = _mpl()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.5))
+    for label, (f, style) in curves.items():
+        ax.plot(t, f, style, label=label, lw=1.2)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("force [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def rig_loops(rig, *, ideal=None, cycles: int = 2, axes=None, title: str | None = None):
+    """Force–time, force–displacement and force–velocity of a rig run.
+
+    Parameters
+    ----------
+    rig : RigResult
+        The run (drawn solid, "nonlinear model").
+    ideal : RigResult, optional
+        The ideal model of the same case (drawn dashed).
+    cycles : int
+        How many of the last excitation cycles to show.
+    axes : sequence of 3 Axes, optional
+
+    Returns
+    -------
+    (fig, axes)
+    """
+    plt = _mpl()
+    if axes is None:
+        fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    else:
+        fig = axes[0].figure
+    runs = [(rig, "-", rig.setup.sai.model + " model")]
+    if ideal is not None:
+        runs.append((ideal, "--", ideal.setup.sai.model + " model"))
+    for run, style, label in runs:
+        m = run.steady(cycles)
+        t = run.time[m] - run.time[m][0]
+        axes[0].plot(t, run.force[m] / 1e3, style, lw=1.1, label=label)
+        axes[1].plot(run.displacement[m] * 1e3, run.force[m] / 1e3, style, lw=1.1, label=label)
+        axes[2].plot(run.velocity[m], run.force[m] / 1e3, style, lw=1.1, label=label)
+    axes[0].set_xlabel("time in the last cycles [s]")
+    axes[1].set_xlabel("displacement x1 [mm]")
+    axes[2].set_xlabel("velocity [m/s]")
+    for ax in axes:
+        ax.set_ylabel("force [kN]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    return fig, np.asarray(axes)

@@ -1,0 +1,225 @@
+"""The paper reproduction report (``inerter reproduce``).
+
+Regenerates the test-rig figures of Zhong et al. (2019) — Figs. 4A/B, 5A/B, 6A/B and 8 —
+from the default prototype (:data:`inerter.device.PROTOTYPE`), and checks the paper's
+statements about them in a table.  There is no public measured data for the device, so
+the "measured" curve of Fig. 8 is synthetic: the nonlinear model plus seeded sensor noise
+and a load-cell offset, and it is labelled so.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .device import PROTOTYPE, SAIDevice
+from .io import save_figure, write_text
+from .systems import RigResult, RigSetup, SAIModel, run_rig
+
+__all__ = ["RIG_CASES", "RigCase", "rig_case_metrics", "reproduce"]
+
+
+@dataclass(frozen=True)
+class RigCase:
+    """One sinusoidal rig test of the paper."""
+
+    figure: str
+    current: float  # A
+    frequency: float  # Hz
+    amplitude: float  # m
+
+
+RIG_CASES = (
+    RigCase("4A", 0.5, 0.25, 0.010),
+    RigCase("4B", 0.5, 0.25, 0.020),
+    RigCase("5A", 0.5, 0.5, 0.020),
+    RigCase("5B", 0.5, 1.0, 0.020),
+    RigCase("6A", 0.0, 1.0, 0.020),
+    RigCase("6B", 1.0, 1.0, 0.020),
+)
+FIG8 = RigCase("8", 0.5, 1.0, 0.020)
+
+
+def _run_case(case: RigCase, device: SAIDevice, model: str, cycles: int = 4) -> RigResult:
+    sai = SAIModel.from_device(device, current=case.current, model=model)
+    setup = RigSetup(amplitude=case.amplitude, frequency=case.frequency, sai=sai)
+    duration = cycles / case.frequency
+    return run_rig(setup, duration=round(duration, 9), dt=1e-3)
+
+
+def _dominant_frequency(t, signal, fmin):
+    sig = signal - signal.mean()
+    n = sig.size
+    win = np.hanning(n)
+    spec = np.abs(np.fft.rfft(sig * win))
+    freq = np.fft.rfftfreq(n, d=t[1] - t[0])
+    band = freq >= fmin
+    if not band.any() or spec[band].max() == 0:
+        return float("nan")
+    return float(freq[band][np.argmax(spec[band])])
+
+
+def rig_case_metrics(nonlinear: RigResult, ideal: RigResult) -> dict:
+    """Peak forces, residual and fluctuation frequency over the last cycle."""
+    m = nonlinear.steady(1)
+    fn = nonlinear.force[m]
+    fi = ideal.force[m]
+    resid = fn - fi
+    f_exc = nonlinear.setup.frequency
+    return {
+        "peak_ideal_N": float(np.max(np.abs(fi))),
+        "peak_nonlinear_N": float(np.max(np.abs(fn))),
+        "max_ideal_N": float(fi.max()),
+        "max_nonlinear_N": float(fn.max()),
+        "residual_rms_N": float(np.sqrt(np.mean(resid**2))),
+        "fluctuation_Hz": _dominant_frequency(nonlinear.time[m], resid, fmin=4 * f_exc),
+        "events_per_cycle": int(np.count_nonzero(np.diff(nonlinear.mode[m].astype(int)))),
+    }
+
+
+def _verdict(ok: bool) -> str:
+    return "reproduced" if ok else "NOT reproduced"
+
+
+def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
+    """Write the report (``report.md`` and figures) into the folder ``output``.
+
+    Returns the path of ``report.md``.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plotting import rig_loops
+
+    out = Path(output)
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    rows = {}
+    runs = {}
+    for case in RIG_CASES:
+        nl = _run_case(case, device, "nonlinear")
+        idl = _run_case(case, device, "ideal")
+        runs[case.figure] = (nl, idl)
+        rows[case.figure] = rig_case_metrics(nl, idl)
+        title = (
+            f"Fig. {case.figure}: {case.current:g} A, {case.frequency:g} Hz, "
+            f"{case.amplitude * 1e3:g} mm"
+        )
+        fig, _ = rig_loops(nl, ideal=idl, cycles=2, title=title)
+        save_figure(fig, out / f"fig{case.figure}.png", dpi=110)
+        plt.close(fig)
+        if progress:
+            progress(f"  Fig. {case.figure}: peak {rows[case.figure]['peak_nonlinear_N']:.0f} N "
+                     f"(ideal {rows[case.figure]['peak_ideal_N']:.0f} N)")
+
+    # Fig. 8: nonlinear prediction vs a synthetic measurement
+    nl8, _ = runs["5B"]
+    rng = np.random.default_rng(8)
+    m = nl8.steady(2)
+    f_pred = nl8.force[m]
+    noise = 0.01 * np.max(np.abs(f_pred))
+    f_meas = f_pred + rng.normal(0.0, noise, f_pred.size) + 15.0
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    tt = nl8.time[m] - nl8.time[m][0]
+    ax.plot(tt, f_meas / 1e3, ".", ms=1.5, color="0.55", label="synthetic measurement (model + 1 % noise + 15 N offset)")
+    ax.plot(tt, f_pred / 1e3, "-", lw=1.2, label="nonlinear model (eq. 7)")
+    ax.set_xlabel("time in the last two cycles [s]")
+    ax.set_ylabel("force [kN]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 8: 0.5 A, 1.0 Hz, 20 mm", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, out / "fig8.png", dpi=110)
+    plt.close(fig)
+    rms8 = float(np.sqrt(np.mean((f_meas - f_pred) ** 2)))
+
+    ring = math.sqrt(device.screw_stiffness / device.inertance) / (2 * math.pi)
+    r = rows
+    amp_dep = abs(r["4A"]["peak_nonlinear_N"] - r["4B"]["peak_nonlinear_N"]) / r["4B"]["peak_nonlinear_N"]
+    amp_dep_i = abs(r["4A"]["peak_ideal_N"] - r["4B"]["peak_ideal_N"]) / r["4B"]["peak_ideal_N"]
+    freq_dep_i = abs(r["5A"]["peak_ideal_N"] - r["5B"]["peak_ideal_N"]) / r["5B"]["peak_ideal_N"]
+    cur = [r["6A"]["peak_ideal_N"], r["5B"]["peak_ideal_N"], r["6B"]["peak_ideal_N"]]
+    fl = [r["4B"]["residual_rms_N"], r["5A"]["residual_rms_N"], r["5B"]["residual_rms_N"]]
+    fluc_f = r["5B"]["fluctuation_Hz"]
+    claims = [
+        ("Peak force nearly independent of amplitude (Figs. 4A vs 4B, 0.25 Hz)",
+         f"ideal {amp_dep_i * 100:.1f} %, nonlinear {amp_dep * 100:.1f} % change from 10 to 20 mm",
+         amp_dep_i < 0.1),
+        ("Peak force nearly independent of frequency (Figs. 5A vs 5B)",
+         f"ideal {freq_dep_i * 100:.1f} % change from 0.5 to 1.0 Hz", freq_dep_i < 0.1),
+        ("Force rises with current (Figs. 6A, 5B, 6B: 0, 0.5, 1.0 A)",
+         " < ".join(f"{c:.0f} N" for c in cur), cur[0] < cur[1] < cur[2]),
+        ("Fluctuation from the screw's elasticity grows with frequency (4B, 5A, 5B)",
+         "residual RMS " + " < ".join(f"{v:.0f} N" for v in fl), fl[0] < fl[1] < fl[2]),
+        ("Fluctuation near √(k_s/b)/2π",
+         f"{fluc_f:.1f} Hz measured vs {ring:.1f} Hz", abs(fluc_f - ring) < 0.15 * ring),
+        ("Nonlinear model reproduces the (synthetic) measurement, Fig. 8",
+         f"residual RMS {rms8:.0f} N = {rms8 / np.max(np.abs(f_pred)) * 100:.1f} % of peak "
+         "(noise level 1 %)", rms8 < 0.03 * np.max(np.abs(f_pred))),
+    ]
+
+    lines = [
+        "# inerter — reproduction of Zhong, Bai, Tang, Zhu (2019)",
+        "",
+        "*Principle Study of a Semi-active Inerter Featuring Magnetorheological Effect*, "
+        "Front. Mater. 6:17.  Generated by `inerter reproduce` in "
+        f"{time.perf_counter() - t_start:.1f} s.",
+        "",
+        "## The device",
+        "",
+        "The paper gives no geometry, so the default prototype is a design whose derived "
+        "figures match the paper's (see `inerter design`):",
+        "",
+        "```",
+        device.summary_text(),
+        "```",
+        "",
+        "## Test-rig figures (Figs. 4–6, 8)",
+        "",
+        "Each case drives one end of the SAI with a sine and records the force at the fixed "
+        "end.  *Ideal*: eq. 6, F = b·ẍ1 + (f + F_MR(I))·sign(ẋ1) + c_vis·ẋ1.  "
+        "*Nonlinear*: eq. 7, the same in series with the screw's k_s ∥ c_s, integrated with "
+        "exact stick–slip.  Four cycles from rest; metrics over the last one.",
+        "",
+        "| figure | current [A] | frequency [Hz] | amplitude [mm] | peak ideal [N] | peak nonlinear [N] | residual RMS [N] | fluctuation [Hz] | mode switches / cycle |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for case in RIG_CASES:
+        q = rows[case.figure]
+        lines.append(
+            f"| {case.figure} | {case.current:g} | {case.frequency:g} | {case.amplitude * 1e3:g} | "
+            f"{q['peak_ideal_N']:.0f} | {q['peak_nonlinear_N']:.0f} | {q['residual_rms_N']:.0f} | "
+            f"{q['fluctuation_Hz']:.1f} | {q['events_per_cycle']} |"
+        )
+    lines += ["", "## The paper's statements, checked", "",
+              "| statement | reproduced numbers | verdict |", "|---|---|---|"]
+    for text, numbers, ok in claims:
+        lines.append(f"| {text} | {numbers} | {_verdict(ok)} |")
+    over = r["4A"]["peak_ideal_N"] > r["4A"]["peak_nonlinear_N"]
+    lines += [
+        "",
+        "Notes.",
+        "",
+        f"- The paper says the ideal model over-predicts the measured force at 0.25 Hz (Fig. 4A). "
+        f"Here the ideal peak is {r['4A']['peak_ideal_N']:.0f} N and the nonlinear one "
+        f"{r['4A']['peak_nonlinear_N']:.0f} N ({'ideal higher' if over else 'nonlinear higher'}). "
+        "Eq. 7 in series with a stiff screw rings after every force reversal, so its peak "
+        "exceeds the ideal one at the reversal; the measured over-prediction the paper "
+        "reports comes from backlash and MR hysteresis, which eq. 7 does not contain.",
+        "- The nonlinear model's peak force grows with frequency through the ringing after "
+        "each reversal; the ideal model's does not (pure shear: the MR force does not depend "
+        "on speed).",
+        "",
+    ]
+    for case in RIG_CASES:
+        lines.append(f"![Fig. {case.figure}](fig{case.figure}.png)")
+        lines.append("")
+    lines.append("![Fig. 8](fig8.png)")
+    lines.append("")
+    path = write_text("\n".join(lines), out / "report.md")
+    return path

@@ -1,0 +1,260 @@
+"""Ready-made networks: the SAI as a sub-network, and the paper's test rig.
+
+The SAI (paper Fig. 7) between its ends ``a`` (driven) and ``b``::
+
+    a ──┬── inerter b ──────┬── m ──┬── spring k_s ──┬── b
+        ├── friction f+F_MR ┤       └── damper c_s ──┘
+        └── damper c_vis ───┘
+
+``friction`` is one Coulomb element whose bound is the inherent friction plus the
+field-dependent MR force (they act on the same relative velocity, so they stick and
+slip together); ``c_vis`` is the off-state viscous part of the MR force (eq. 5a), zero
+when an MR force is given directly as the paper's eq. 7 does.  The ideal model (eq. 6)
+is the same without the screw: everything straight from ``a`` to ``b``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._errors import InerterValueError
+from .device import PROTOTYPE, SAIDevice
+from .engine.core import SimulationResult, simulate
+from .excitation import Sine
+from .network import GROUND, Network
+
+__all__ = ["MODELS", "SAIModel", "sai_network", "RigSetup", "RigResult", "rig_network", "run_rig"]
+
+MODELS = ("nonlinear", "ideal")
+
+
+def _pos(name, value, allow_zero=True):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InerterValueError(f"`{name}` must be a number, got {value!r}.") from None
+    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        need = ">= 0" if allow_zero else "> 0"
+        raise InerterValueError(f"`{name}` must be finite and {need}, got {value!r}.")
+    return value
+
+
+@dataclass(frozen=True)
+class SAIModel:
+    """Lumped parameters of the SAI as a network element.
+
+    Parameters
+    ----------
+    inertance : float
+        b [kg].
+    friction : float
+        Inherent Coulomb friction f [N].
+    mr_force : float
+        Field-dependent MR force bound F_MR [N] (eq. 5b through eq. 4).
+    viscous : float
+        Off-state viscous coefficient c_vis [N·s/m] (eq. 5a through eq. 4).
+    screw_stiffness, screw_damping : float
+        k_s [N/m] and c_s [N·s/m] of the ball screw (nonlinear model only).
+    model : {"nonlinear", "ideal"}
+        Eq. 7 (with the screw's compliance) or eq. 6.
+    """
+
+    inertance: float = 600.0
+    friction: float = 310.0
+    mr_force: float = 0.0
+    viscous: float = 0.0
+    screw_stiffness: float = 5.5e6
+    screw_damping: float = 7000.0
+    model: str = "nonlinear"
+
+    def __post_init__(self):
+        for name in ("inertance", "friction", "mr_force", "viscous", "screw_damping"):
+            _pos(name, getattr(self, name))
+        _pos("screw_stiffness", self.screw_stiffness, allow_zero=False)
+        if self.model not in MODELS:
+            raise InerterValueError(f"`model` must be one of {MODELS}, got {self.model!r}.")
+        if self.model == "nonlinear" and self.inertance <= 0:
+            raise InerterValueError(
+                "`inertance` must be > 0 for the nonlinear model (it is the only inertia of "
+                "the screw's internal node), got 0."
+            )
+
+    @classmethod
+    def from_device(cls, device: SAIDevice = PROTOTYPE, *, current: float = 0.0,
+                    model: str = "nonlinear") -> "SAIModel":
+        """The lumped model of a :class:`~inerter.device.SAIDevice` at a constant current [A]."""
+        current = _pos("current", current)
+        if current > device.coil.max_current:
+            raise InerterValueError(
+                f"`current` must be <= the coil's max_current {device.coil.max_current} A, "
+                f"got {current!r}."
+            )
+        return cls(
+            inertance=device.inertance,
+            friction=device.friction,
+            mr_force=float(device.field_force(current)),
+            viscous=device.viscous_coefficient,
+            screw_stiffness=device.screw_stiffness,
+            screw_damping=device.screw_damping,
+            model=model,
+        )
+
+    @property
+    def bound(self) -> float:
+        """Coulomb bound of the friction element f + F_MR [N]."""
+        return self.friction + self.mr_force
+
+
+def sai_network(sai: SAIModel) -> Network:
+    """The SAI as a two-terminal sub-network (terminals ``"a"`` and ``"b"``).
+
+    Elements: ``inerter``, ``friction`` (bound f + F_MR), ``viscous`` (when c_vis > 0),
+    and for the nonlinear model ``screw_k`` and ``screw_c`` from the internal node ``m``
+    to ``b``.
+    """
+    net = Network(terminals=("a", "b"))
+    inner = "b"
+    if sai.model == "nonlinear":
+        net.add_node("m")
+        inner = "m"
+        net.add_spring("screw_k", "m", "b", sai.screw_stiffness)
+        net.add_damper("screw_c", "m", "b", sai.screw_damping)
+    if sai.inertance > 0:
+        net.add_inerter("inerter", "a", inner, sai.inertance)
+    net.add_friction("friction", "a", inner, sai.bound)
+    if sai.viscous > 0:
+        net.add_damper("viscous", "a", inner, sai.viscous)
+    return net
+
+
+@dataclass(frozen=True)
+class RigSetup:
+    """The paper's test rig (Fig. 3): one end of the SAI driven by a sine, the other fixed.
+
+    Parameters
+    ----------
+    amplitude : float
+        Displacement amplitude of the driven end [m].
+    frequency : float
+        Excitation frequency [Hz].
+    sai : SAIModel
+        The device.
+    """
+
+    amplitude: float = 0.02
+    frequency: float = 1.0
+    sai: SAIModel = field(default_factory=lambda: SAIModel.from_device(PROTOTYPE))
+
+    def __post_init__(self):
+        _pos("amplitude", self.amplitude, allow_zero=False)
+        _pos("frequency", self.frequency, allow_zero=False)
+
+    @property
+    def excitation(self) -> Sine:
+        return Sine(amplitude=self.amplitude, frequency=self.frequency)
+
+
+def rig_network(setup: RigSetup) -> Network:
+    """The rig as a network: node ``x1`` driven, the SAI from ``x1`` to ground."""
+    net = Network()
+    net.add_node("x1")
+    net.insert(sai_network(setup.sai), {"a": "x1", "b": GROUND}, prefix="sai")
+    net.prescribe("x1", setup.excitation)
+    return net
+
+
+@dataclass(eq=False)
+class RigResult:
+    """A rig run: the engine result plus the quantities the rig measures."""
+
+    setup: RigSetup
+    result: SimulationResult
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.result.time
+
+    @property
+    def displacement(self) -> np.ndarray:
+        """Driven-end displacement x1 [m]."""
+        return self.result.node("x1")[0]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.result.node("x1")[1]
+
+    @property
+    def acceleration(self) -> np.ndarray:
+        return self.result.node("x1")[2]
+
+    @property
+    def force(self) -> np.ndarray:
+        """Force at the fixed end, the load cell's reading [N]."""
+        return self.result.transmitted_force(GROUND)
+
+    @property
+    def mr_force(self) -> np.ndarray:
+        """Controllable force F_MR [N]: the MR share of the Coulomb element plus the
+        viscous part.  While the element sticks the split between friction and MR is
+        static and taken proportional to the bounds."""
+        sai = self.setup.sai
+        phi = self.result.forces["sai.friction"]
+        share = sai.mr_force / sai.bound if sai.bound > 0 else 0.0
+        out = share * phi
+        if "sai.viscous" in self.result.forces:
+            out = out + self.result.forces["sai.viscous"]
+        return out
+
+    @property
+    def friction_force(self) -> np.ndarray:
+        """Inherent friction's share of the Coulomb element [N]."""
+        sai = self.setup.sai
+        share = sai.friction / sai.bound if sai.bound > 0 else 0.0
+        return share * self.result.forces["sai.friction"]
+
+    @property
+    def mode(self) -> np.ndarray:
+        """+1 / −1 slipping, 0 sticking (the Coulomb element between x1 and the nut)."""
+        return self.result.mode("sai.friction")
+
+    def steady(self, cycles: int = 1) -> np.ndarray:
+        """Boolean mask of the last ``cycles`` full excitation cycles."""
+        period = 1.0 / self.setup.frequency
+        t = self.time
+        return t >= t[-1] - cycles * period - 1e-12
+
+    def to_frame(self):
+        """The rig record as a DataFrame with SI units in the column names."""
+        import pandas as pd
+
+        data = {
+            "time_s": self.time,
+            "x1_m": self.displacement,
+            "x1_velocity_m_s": self.velocity,
+            "x1_acceleration_m_s2": self.acceleration,
+            "force_N": self.force,
+            "mr_force_N": self.mr_force,
+            "friction_force_N": self.friction_force,
+            "inerter_force_N": self.result.forces.get("sai.inerter", np.zeros_like(self.time)),
+        }
+        if "sai.m" in self.result.coords:
+            data["x2_m"] = self.result.node("sai.m")[0]
+        data["mode"] = self.mode.astype(int)
+        return pd.DataFrame(data)
+
+
+def run_rig(setup: RigSetup | None = None, *, duration: float = 10.0, dt: float = 1e-3,
+            substeps: int = 1, **kwargs) -> RigResult:
+    """Simulate the rig.
+
+    Examples
+    --------
+    >>> r = run_rig(RigSetup(sai=SAIModel(mr_force=1000.0)), duration=2.0)
+    >>> bool(abs(r.force[r.steady()]).max() > 1310.0)
+    True
+    """
+    setup = setup or RigSetup()
+    res = simulate(rig_network(setup), duration=duration, dt=dt, substeps=substeps, **kwargs)
+    return RigResult(setup, res)
