@@ -1,0 +1,104 @@
+"""The command line: contracts (flags, CSV columns), one-line errors with exit 2."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+ENV = dict(os.environ)
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "inerter.cli", *args], capture_output=True,
+                          text=True, cwd=cwd, env=ENV, timeout=600)
+
+
+def test_rig_writes_the_promised_columns(tmp_path):
+    out = tmp_path / "rig.csv"
+    png = tmp_path / "rig.png"
+    p = run("rig", "--amplitude", "0.02", "--frequency", "1.0", "--mr-force", "1000",
+            "--friction", "310", "--inertance", "600", "--screw-stiffness", "5.5e6",
+            "--screw-damping", "7000", "--model", "nonlinear", "--duration", "2",
+            "--output", str(out), "--plot", str(png))
+    assert p.returncode == 0, p.stderr
+    assert "wrote" in p.stdout
+    df = pd.read_csv(out)
+    for col in ("time_s", "x1_m", "x1_velocity_m_s", "force_N", "mr_force_N", "mode"):
+        assert col in df.columns
+    assert len(df) == 2001
+    np.testing.assert_allclose(np.diff(df["time_s"]), 1e-3, atol=1e-9)
+    assert set(df["mode"].unique()) <= {-1, 0, 1}
+    assert png.stat().st_size > 10_000
+
+
+def test_rig_ideal_with_current_and_dt_out(tmp_path):
+    out = tmp_path / "r.csv"
+    p = run("rig", "--current", "0.5", "--model", "ideal", "--duration", "1", "--dt-out", "0.002",
+            "--output", str(out))
+    assert p.returncode == 0, p.stderr
+    df = pd.read_csv(out)
+    assert len(df) == 501
+    # 0.5 A: field force ~2.37 kN plus friction: |F| exceeds 2.6 kN somewhere
+    assert df["force_N"].abs().max() > 2600
+
+
+def test_design_prints_the_summary():
+    p = run("design")
+    assert p.returncode == 0
+    assert "600.00 kg" in p.stdout and "Assumptions" in p.stdout
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["rig", "--amplitude", "-0.02", "--output", "x.csv"], "--amplitude"),
+        (["rig", "--frequency", "0", "--output", "x.csv"], "--frequency"),
+        (["rig", "--frequency", "nan", "--output", "x.csv"], "--frequency"),
+        (["rig", "--current", "0.5", "--mr-force", "100", "--output", "x.csv"], "--current"),
+        (["rig", "--current", "3", "--output", "x.csv"], "current"),
+        (["rig", "--model", "quantum", "--output", "x.csv"], "--model"),
+        (["rig", "--amplitude", "abc", "--output", "x.csv"], "--amplitude"),
+        (["rig", "--duration", "0.0015", "--output", "x.csv"], "duration"),
+        (["rig"], "--output"),
+        (["rig", "--output", "x.csv", "--bogus", "1"], "--bogus"),
+        (["nosuchcommand"], "nosuchcommand"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2(tmp_path, args, needle):
+    p = run(*args, cwd=tmp_path)
+    assert p.returncode == 2, (p.stdout, p.stderr)
+    err = p.stderr.strip()
+    assert len(err.splitlines()) == 1, err
+    assert "Traceback" not in err
+    assert needle in err
+    assert err.startswith("inerter: error:")
+
+
+def test_failed_run_leaves_existing_output_untouched(tmp_path):
+    out = tmp_path / "keep.csv"
+    out.write_text("precious\n")
+    p = run("rig", "--amplitude", "-1", "--output", str(out))
+    assert p.returncode == 2
+    assert out.read_text() == "precious\n"
+    assert list(tmp_path.iterdir()) == [out]  # no temporary files left behind
+
+
+def test_output_that_is_a_folder_is_an_error(tmp_path):
+    p = run("rig", "--duration", "0.1", "--output", str(tmp_path))
+    assert p.returncode == 2
+    assert str(tmp_path) in p.stderr
+
+
+def test_python_api_errors_name_the_argument():
+    from inerter import InerterValueError, RigSetup, SAIModel, Sine
+
+    with pytest.raises(InerterValueError, match="`amplitude` must be positive, got -0.02"):
+        Sine(amplitude=-0.02, frequency=1.0)
+    with pytest.raises(InerterValueError, match="`friction`"):
+        SAIModel(friction=-3.0)
+    with pytest.raises(InerterValueError, match="`frequency`"):
+        RigSetup(frequency=0.0)
