@@ -50,37 +50,46 @@ def _run_case(case: RigCase, device: SAIDevice, model: str, cycles: int = 4) -> 
     return run_rig(setup, duration=round(duration, 9), dt=1e-3)
 
 
-def _dominant_frequency(t, signal, fmin):
-    sig = signal - signal.mean()
-    n = sig.size
-    win = np.hanning(n)
-    spec = np.abs(np.fft.rfft(sig * win))
+FLUCTUATION_CUTOFF_HZ = 8.0  # content above 8x the highest excitation frequency
+
+
+def _fluctuation(t, signal, cutoff=FLUCTUATION_CUTOFF_HZ):
+    """RMS [N] and dominant frequency [Hz] of the content above ``cutoff``.
+
+    ``signal`` spans whole periods of the excitation (steady state), so its FFT has no
+    leakage from the periodic part and the band above the cutoff holds only the
+    fluctuation (ringing of the screw's elasticity and the high harmonics of the force
+    reversals)."""
+    n = signal.size
+    spec = np.fft.rfft(signal - signal.mean())
     freq = np.fft.rfftfreq(n, d=t[1] - t[0])
-    band = freq >= fmin
-    if not band.any() or spec[band].max() == 0:
-        return float("nan")
-    return float(freq[band][np.argmax(spec[band])])
+    band = freq > cutoff
+    if not band.any():
+        return 0.0, float("nan")
+    amp = np.abs(spec[band])
+    power = 2.0 * np.sum(amp**2) / n**2  # Parseval, one-sided
+    return float(np.sqrt(power)), float(freq[band][np.argmax(amp)])
 
 
 def rig_case_metrics(nonlinear: RigResult, ideal: RigResult) -> dict:
-    """Peak forces, residual and fluctuation frequency over the last cycle."""
+    """Peak forces and the fluctuation of the nonlinear force over the last cycle."""
     m = nonlinear.steady(1)
+    m[np.argmax(m)] = False  # exactly one period of samples: drop the duplicated end point
     fn = nonlinear.force[m]
     fi = ideal.force[m]
-    resid = fn - fi
-    f_exc = nonlinear.setup.frequency
+    rms, freq = _fluctuation(nonlinear.time[m], fn)
     return {
         "peak_ideal_N": float(np.max(np.abs(fi))),
         "peak_nonlinear_N": float(np.max(np.abs(fn))),
-        "max_ideal_N": float(fi.max()),
-        "max_nonlinear_N": float(fn.max()),
-        "residual_rms_N": float(np.sqrt(np.mean(resid**2))),
-        "fluctuation_Hz": _dominant_frequency(nonlinear.time[m], resid, fmin=4 * f_exc),
+        "fluctuation_rms_N": rms,
+        "fluctuation_Hz": freq,
         "events_per_cycle": int(np.count_nonzero(np.diff(nonlinear.mode[m].astype(int)))),
     }
 
 
-def _verdict(ok: bool) -> str:
+def _verdict(ok) -> str:
+    if isinstance(ok, str):
+        return ok
     return "reproduced" if ok else "NOT reproduced"
 
 
@@ -143,19 +152,27 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
     amp_dep = abs(r["4A"]["peak_nonlinear_N"] - r["4B"]["peak_nonlinear_N"]) / r["4B"]["peak_nonlinear_N"]
     amp_dep_i = abs(r["4A"]["peak_ideal_N"] - r["4B"]["peak_ideal_N"]) / r["4B"]["peak_ideal_N"]
     freq_dep_i = abs(r["5A"]["peak_ideal_N"] - r["5B"]["peak_ideal_N"]) / r["5B"]["peak_ideal_N"]
+    # the inertial and viscous parts grow with frequency; the Coulomb (friction + MR) part not
+    sai05 = SAIModel.from_device(device, current=0.5)
+    inertial = [sai05.inertance * (2 * math.pi * f) ** 2 * 0.02 for f in (0.5, 1.0)]
     cur = [r["6A"]["peak_ideal_N"], r["5B"]["peak_ideal_N"], r["6B"]["peak_ideal_N"]]
-    fl = [r["4B"]["residual_rms_N"], r["5A"]["residual_rms_N"], r["5B"]["residual_rms_N"]]
+    fl = [r["4B"]["fluctuation_rms_N"], r["5A"]["fluctuation_rms_N"], r["5B"]["fluctuation_rms_N"]]
     fluc_f = r["5B"]["fluctuation_Hz"]
     claims = [
         ("Peak force nearly independent of amplitude (Figs. 4A vs 4B, 0.25 Hz)",
          f"ideal {amp_dep_i * 100:.1f} %, nonlinear {amp_dep * 100:.1f} % change from 10 to 20 mm",
          amp_dep_i < 0.1),
         ("Peak force nearly independent of frequency (Figs. 5A vs 5B)",
-         f"ideal {freq_dep_i * 100:.1f} % change from 0.5 to 1.0 Hz", freq_dep_i < 0.1),
+         f"ideal peak +{freq_dep_i * 100:.1f} % from 0.5 to 1.0 Hz, of which the inertance "
+         f"b·ω²·A accounts for {inertial[1] - inertial[0]:.0f} N; f + F_MR = "
+         f"{sai05.bound:.0f} N at both",
+         "reproduced" if freq_dep_i < 0.1 else "partly: the Coulomb part is constant, the "
+         "inertial part is not"),
         ("Force rises with current (Figs. 6A, 5B, 6B: 0, 0.5, 1.0 A)",
          " < ".join(f"{c:.0f} N" for c in cur), cur[0] < cur[1] < cur[2]),
         ("Fluctuation from the screw's elasticity grows with frequency (4B, 5A, 5B)",
-         "residual RMS " + " < ".join(f"{v:.0f} N" for v in fl), fl[0] < fl[1] < fl[2]),
+         f"RMS above {FLUCTUATION_CUTOFF_HZ:g} Hz " + " < ".join(f"{v:.0f} N" for v in fl),
+         fl[0] < fl[1] < fl[2]),
         ("Fluctuation near √(k_s/b)/2π",
          f"{fluc_f:.1f} Hz measured vs {ring:.1f} Hz", abs(fluc_f - ring) < 0.15 * ring),
         ("Nonlinear model reproduces the (synthetic) measurement, Fig. 8",
@@ -186,14 +203,14 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
         "*Nonlinear*: eq. 7, the same in series with the screw's k_s ∥ c_s, integrated with "
         "exact stick–slip.  Four cycles from rest; metrics over the last one.",
         "",
-        "| figure | current [A] | frequency [Hz] | amplitude [mm] | peak ideal [N] | peak nonlinear [N] | residual RMS [N] | fluctuation [Hz] | mode switches / cycle |",
+        f"| figure | current [A] | frequency [Hz] | amplitude [mm] | peak ideal [N] | peak nonlinear [N] | fluctuation RMS > {FLUCTUATION_CUTOFF_HZ:g} Hz [N] | fluctuation peak [Hz] | mode switches / cycle |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for case in RIG_CASES:
         q = rows[case.figure]
         lines.append(
             f"| {case.figure} | {case.current:g} | {case.frequency:g} | {case.amplitude * 1e3:g} | "
-            f"{q['peak_ideal_N']:.0f} | {q['peak_nonlinear_N']:.0f} | {q['residual_rms_N']:.0f} | "
+            f"{q['peak_ideal_N']:.0f} | {q['peak_nonlinear_N']:.0f} | {q['fluctuation_rms_N']:.0f} | "
             f"{q['fluctuation_Hz']:.1f} | {q['events_per_cycle']} |"
         )
     lines += ["", "## The paper's statements, checked", "",

@@ -1,0 +1,60 @@
+"""The paper report and the plain-Python (no numba) path of the engine."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+
+def test_reproduce_writes_report_and_figures(tmp_path):
+    from inerter.report import RIG_CASES, reproduce
+
+    lines = []
+    path = reproduce(tmp_path / "rep", progress=lines.append)
+    text = path.read_text()
+    assert len(lines) == len(RIG_CASES)
+    for case in RIG_CASES:
+        png = tmp_path / "rep" / f"fig{case.figure}.png"
+        assert png.stat().st_size > 10_000
+        assert f"| {case.figure} |" in text
+    assert (tmp_path / "rep" / "fig8.png").exists()
+    # the statements the physics of eq. 6/7 must reproduce
+    for claim in ("Force rises with current", "grows with frequency", "√(k_s/b)/2π"):
+        row = next(l for l in text.splitlines() if claim in l)
+        assert row.rstrip().endswith("| reproduced |"), row
+
+
+def test_rig_case_metrics_see_the_screw_ringing():
+    from inerter.report import RigCase, _run_case, rig_case_metrics
+    from inerter.device import PROTOTYPE
+
+    case = RigCase("x", 0.5, 1.0, 0.02)
+    q = rig_case_metrics(_run_case(case, PROTOTYPE, "nonlinear"), _run_case(case, PROTOTYPE, "ideal"))
+    ring = np.sqrt(PROTOTYPE.screw_stiffness / PROTOTYPE.inertance) / (2 * np.pi)
+    assert abs(q["fluctuation_Hz"] - ring) < 1.0
+    assert q["events_per_cycle"] == 4
+
+
+def test_plain_python_path_gives_the_compiled_result():
+    code = (
+        "import json; from inerter import Network, Sine, simulate; "
+        "n=Network(); n.add_node('x1'); n.add_node('x2'); "
+        "n.add_inerter('b','x1','x2',600.0); n.add_friction('mr','x1','x2',1310.0); "
+        "n.add_spring('ks','x2','ground',5.5e6); n.add_damper('cs','x2','ground',7000.0); "
+        "n.prescribe('x1', Sine(amplitude=0.02, frequency=1.0)); "
+        "r=simulate(n, duration=0.3); "
+        "print(json.dumps([list(map(float, r.transmitted_force())), r.n_events]))"
+    )
+    out = {}
+    for flag in ("0", "1"):
+        env = dict(os.environ, INERTER_NO_JIT=flag)
+        p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                           check=True, timeout=600)
+        out[flag] = json.loads(p.stdout.strip().splitlines()[-1])
+    f_jit, n_jit = np.array(out["0"][0]), out["0"][1]
+    f_py, n_py = np.array(out["1"][0]), out["1"][1]
+    assert n_jit == n_py and n_jit > 0
+    assert np.max(np.abs(f_jit - f_py)) <= 1e-9 * np.max(np.abs(f_jit))
