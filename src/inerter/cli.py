@@ -103,8 +103,11 @@ def design():
               help="CSV file to write.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Also draw force-time, force-displacement and force-velocity to this image.")
+@click.option("--params", type=click.Path(dir_okay=False), default=None,
+              help="Device parameters from a fit (inerter identify's fit.json): k_s, c_s, "
+              "friction, b, and F_MR for a --current that was identified.")
 def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stiffness,
-        screw_damping, model, duration, dt_out, output, plot):
+        screw_damping, model, duration, dt_out, output, plot, params):
     """Simulate the paper's test rig: a sine on one end, the force at the fixed end.
 
     Writes a CSV with time_s, x1_m, x1_velocity_m_s, x1_acceleration_m_s2, force_N,
@@ -120,6 +123,8 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
     if current is not None and mr_force is not None:
         raise click.UsageError("give either --current or --mr-force, not both.")
     sai = SAIModel.from_device(PROTOTYPE, current=current or 0.0, model=model)
+    if params is not None:
+        sai = _apply_params(sai, params, current)
     if mr_force is not None:
         sai = replace(sai, mr_force=mr_force, viscous=0.0)
     over = {k: v for k, v in (("friction", friction), ("inertance", inertance),
@@ -128,7 +133,10 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
     sai = replace(sai, **over)
     setup = RigSetup(amplitude=amplitude, frequency=frequency, sai=sai)
     res = run_rig(setup, duration=duration, dt=dt_out)
-    write_csv(res.to_frame(), output)
+    frame = res.to_frame()
+    if current is not None:
+        frame["current_A"] = current
+    write_csv(frame, output)
     msg = (f"wrote {output}: {len(res.time)} samples, peak force "
            f"{abs(res.force[res.steady()]).max():.1f} N over the last cycle, "
            f"{res.result.n_events} stick/slip events")
@@ -140,6 +148,92 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
         save_figure(fig, plot, dpi=110)
         msg += f"; plot {plot}"
     click.echo(msg)
+
+
+def _apply_params(sai, path, current):
+    """Overlay a fit file's parameters on an SAIModel (for --params)."""
+    from dataclasses import replace
+
+    from .identify import load_params
+
+    p = load_params(path)
+    sai = replace(sai, screw_stiffness=p["screw_stiffness"], screw_damping=p["screw_damping"],
+                  friction=p["friction"])
+    if p["inertance"] is not None:
+        sai = replace(sai, inertance=p["inertance"])
+    key = str(float(round(current or 0.0, 6)))
+    if key in p["mr_force"]:
+        sai = replace(sai, mr_force=p["mr_force"][key], viscous=0.0)
+    elif current:
+        raise click.UsageError(f"--params {path} has no F_MR for --current {current:g} A "
+                               f"(identified: {', '.join(sorted(p['mr_force'])) or 'none'}).")
+    return sai
+
+
+@cli.command()
+@click.argument("records", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--output", type=click.Path(dir_okay=False), required=True,
+              help="fit.json to write (values, standard errors, correlations, residuals).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Image overlaying measured and fitted force per record.")
+@click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
+              help="Markdown table of the fit.")
+@click.option("--friction", type=float, default=None, callback=_nonneg,
+              help="Hold the inherent friction f [N] fixed (default: from a slow 0 A record "
+              "among RECORDS, else fitted with F_MR(0 A) = 0).")
+@click.option("--fit-inertance", is_flag=True, help="Also fit the inertance b.")
+@click.option("--inertance", type=float, default=None, callback=_positive,
+              help="Inertance b [kg] (held fixed unless --fit-inertance; prototype 600).")
+@click.option("--transient", type=float, default=None, callback=_nonneg,
+              help="Seconds excluded at the start of each record (default one period, >= 1 s).")
+def identify(records, output, plot, report_path, friction, fit_inertance, inertance, transient):
+    """Fit eq. 7 (k_s, c_s, F_MR per current, offset) to measured rig RECORDS (CSV).
+
+    Each CSV needs time_s, x1_m, force_N and may have current_A (else the file name is the
+    current level's key).  A slow (<= 0.2 Hz) record at 0 A, if present, gives the
+    friction first, as the paper does, and is left out of the joint fit.
+    """
+    from .device import PROTOTYPE
+    from .identify import fit_kinematics, fit_rig, identify_friction
+    from .io import read_record, save_figure, write_text
+
+    recs = [read_record(p) for p in records]
+    b = inertance if inertance is not None else PROTOTYPE.inertance
+    friction_note = "fixed by --friction"
+    if friction is None:
+        slow = [r for r in recs if r.current == 0.0 and fit_kinematics(r).frequency <= 0.2]
+        if slow:
+            fe = identify_friction(slow[0], inertance=b)
+            friction = fe.friction
+            friction_note = (f"from {slow[0].name}: {fe.friction:.2f} ± {fe.friction_stderr:.2f} N")
+            recs = [r for r in recs if r is not slow[0]]
+            if not recs:
+                raise click.UsageError("only a friction record was given; add records to fit.")
+        else:
+            friction_note = "fitted jointly with F_MR(0 A) = 0"
+    fit = fit_rig(recs, friction=friction, fit_inertance=fit_inertance, inertance=b,
+                  transient=transient)
+    data = fit.to_dict()
+    if friction_note.startswith("from"):
+        data["friction_N"]["stderr"] = fe.friction_stderr
+        data["friction_record"] = slow[0].name
+    data["friction_source"] = friction_note
+    import json
+
+    write_text(json.dumps(data, indent=2, allow_nan=False), output)
+    if report_path:
+        write_text(f"# Identification\n\nFriction {friction_note}.\n\n" + fit.to_markdown() + "\n",
+                   report_path)
+    if plot:
+        from .plotting import fit_overlay
+
+        fig, _ = fit_overlay(recs, fit)
+        save_figure(fig, plot, dpi=100)
+    ks, cs = fit.values["screw_stiffness_N_per_m"], fit.values["screw_damping_Ns_per_m"]
+    click.echo(f"wrote {output}: k_s = {ks:.4g} N/m, c_s = {cs:.4g} N s/m, friction "
+               f"{friction_note}; " + ", ".join(
+                   f"F_MR[{lvl}] = {fit.values[f'mr_force_N[{lvl}]']:.1f} N"
+                   for lvl in sorted(set(fit.levels.values()))))
 
 
 @cli.command()

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rig_loops", "force_time"]
+__all__ = ["rig_loops", "force_time", "fit_overlay"]
 
 
 def _mpl():
@@ -77,3 +77,34 @@ def rig_loops(rig, *, ideal=None, cycles: int = 2, axes=None, title: str | None 
         fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     return fig, np.asarray(axes)
+
+
+def fit_overlay(records, fit, *, axes=None):
+    """Measured vs fitted force per record: force–time and force–displacement.
+
+    Returns ``(fig, axes)`` with one row per record.
+    """
+    plt = _mpl()
+    n = len(records)
+    if axes is None:
+        fig, axes = plt.subplots(n, 2, figsize=(11, 2.8 * n), squeeze=False)
+    else:
+        axes = np.atleast_2d(axes)
+        fig = axes[0, 0].figure
+    for row, rec in zip(axes, records):
+        t, model = fit.predictions[rec.name]
+        row[0].plot(rec.time, rec.force / 1e3, ".", ms=1.0, color="0.6", label="measured")
+        row[0].plot(t, model / 1e3, "-", lw=1.0, label="fitted model")
+        row[0].set_xlabel("time [s]")
+        row[1].plot(rec.x1 * 1e3, rec.force / 1e3, ".", ms=1.0, color="0.6", label="measured")
+        row[1].plot(rec.x1 * 1e3, model / 1e3, "-", lw=0.8, label="fitted model")
+        row[1].set_xlabel("displacement x1 [mm]")
+        lvl = fit.levels[rec.name]
+        row[0].set_title(f"{rec.name} (level {lvl}), RMS residual "
+                         f"{fit.rms_residual[rec.name]:.1f} N", fontsize=9)
+        for ax in row:
+            ax.set_ylabel("force [kN]")
+            ax.grid(alpha=0.3)
+        row[0].legend(fontsize=7, markerscale=6)
+    fig.tight_layout()
+    return fig, axes

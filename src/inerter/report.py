@@ -238,5 +238,57 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
         lines.append("")
     lines.append("![Fig. 8](fig8.png)")
     lines.append("")
+    lines += _identification_section(out, device, progress)
     path = write_text("\n".join(lines), out / "report.md")
     return path
+
+
+def _identification_section(out: Path, device: SAIDevice, progress) -> list:
+    """Synthetic records from the prototype with noise → fitted values vs truth."""
+    import matplotlib.pyplot as plt
+
+    from .identify import fit_rig, identify_friction, synthesize_record
+    from .plotting import fit_overlay
+
+    truth_sai = {c: SAIModel(inertance=device.inertance, friction=device.friction,
+                             mr_force=float(device.field_force(c)) + device.viscous_coefficient * 0.08,
+                             screw_stiffness=device.screw_stiffness,
+                             screw_damping=device.screw_damping) for c in (0.0, 0.5, 1.0)}
+    slow = synthesize_record(truth_sai[0.0], amplitude=0.01, frequency=0.1, cycles=1.5, start=2.0,
+                             current=0.0, name="friction_0.1Hz_0A.csv", seed=11, offset=8.0,
+                             jitter=0.2)
+    recs = [synthesize_record(truth_sai[c], amplitude=0.02, frequency=f, cycles=3, start=1.3,
+                              current=c, name=f"test_{f:g}Hz_{c:g}A.csv", seed=20 + k, offset=8.0,
+                              jitter=0.2, harmonic_distortion=0.02)
+            for k, (c, f) in enumerate([(0.5, 0.5), (0.5, 1.0), (1.0, 1.0)])]
+    fe = identify_friction(slow, inertance=device.inertance)
+    fit = fit_rig(recs, friction=fe.friction, inertance=device.inertance)
+    if progress:
+        progress(f"  identification: {fit.nfev} model evaluations in {fit.fit_time_s:.1f} s")
+    fig, _ = fit_overlay(recs, fit)
+    save_figure(fig, out / "identification.png", dpi=90)
+    plt.close(fig)
+    truth = {
+        "screw_stiffness_N_per_m": device.screw_stiffness,
+        "screw_damping_Ns_per_m": device.screw_damping,
+        "friction_N": device.friction,
+        "force_offset_N": 8.0,
+        "inertance_kg": device.inertance,
+        "mr_force_N[0.5]": truth_sai[0.5].mr_force,
+        "mr_force_N[1.0]": truth_sai[1.0].mr_force,
+    }
+    return [
+        "## Identification (eq. 8) on synthetic records",
+        "",
+        "No measured data of the device is public, so the records are made by the model: the "
+        "prototype's eq. 7 with 1 % force noise, 2 µm displacement noise, an 8 N load-cell "
+        "offset, sampling jitter of 20 % of the 1 ms interval, a 2 % third harmonic in the "
+        "servo motion, each record starting mid-motion.  Friction first from the slow 0 A "
+        f"record ({fe.friction:.2f} ± {fe.friction_stderr:.2f} N against {device.friction:g} N), "
+        "then k_s, c_s, F_MR per current and the offset jointly (`inerter identify`).",
+        "",
+        fit.to_markdown(truth),
+        "",
+        "![identification](identification.png)",
+        "",
+    ]

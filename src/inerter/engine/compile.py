@@ -17,7 +17,9 @@ class CompiledSystem:
     """A network as matrices and index maps (what the kernels read).
 
     Coordinates are ordered free nodes first, then driven nodes.  ``mats`` is the tuple
-    of matrices indexed by the ``I_*`` constants of :mod:`inerter.engine._kernels`.
+    of matrices indexed by the ``I_*`` constants of :mod:`inerter.engine._kernels`;
+    ``kdata`` and ``kindex`` are the same system packed into the two flat arrays the
+    kernels read (see :func:`inerter.engine._kernels.pack`).
     """
 
     network: Network = field(repr=False)
@@ -37,6 +39,8 @@ class CompiledSystem:
     kinematic: np.ndarray = field(repr=False)
     bounds: np.ndarray = field(repr=False)
     forces: np.ndarray = field(repr=False)
+    kdata: np.ndarray = field(repr=False)
+    kindex: np.ndarray = field(repr=False)
 
     @property
     def coords(self) -> tuple:
@@ -170,22 +174,31 @@ def compile_network(net: Network) -> CompiledSystem:
     mats[_k.I_MINVG] = MinvG
     mats[_k.I_DEL] = Del
     mats[_k.I_FSF] = FsF
+    mats = tuple(c2(m) for m in mats)
+    src_kind = np.array([s[0] for s in src], dtype=np.int64)
+    src_par = c2(np.array([s[1] for s in src]).reshape(len(src), _k.N_SRC_PAR))
+    fsrc_kind = np.array([s[0] for s in fsrc], dtype=np.int64)
+    fsrc_par = c2(np.array([s[1] for s in fsrc]).reshape(len(fsrc), _k.N_SRC_PAR))
+    table = c2(table)
+    kdata, kindex = _k.pack(mats, src_kind, src_par, fsrc_kind, fsrc_par, table, kin)
     return CompiledSystem(
         network=net,
         free=free,
         driven=driven,
         friction=tuple(e.name for e in fric),
         actuators=tuple(e.name for e in acts),
-        mats=tuple(c2(m) for m in mats),
+        mats=mats,
         M=M,
         C=C,
         K=K,
-        src_kind=np.array([s[0] for s in src], dtype=np.int64),
-        src_par=c2(np.array([s[1] for s in src]).reshape(len(src), _k.N_SRC_PAR)),
-        fsrc_kind=np.array([s[0] for s in fsrc], dtype=np.int64),
-        fsrc_par=c2(np.array([s[1] for s in fsrc]).reshape(len(fsrc), _k.N_SRC_PAR)),
-        table=c2(table),
+        src_kind=src_kind,
+        src_par=src_par,
+        fsrc_kind=fsrc_kind,
+        fsrc_par=fsrc_par,
+        table=table,
         kinematic=kin,
         bounds=np.array([e.bound for e in fric], dtype=float),
         forces=np.array([e.force for e in acts], dtype=float),
+        kdata=kdata,
+        kindex=kindex,
     )

@@ -463,8 +463,7 @@ def simulate(
         if controller is not None:
             if not probe_ready:
                 # state at t0 for the very first sample
-                _k.run_segment(sys.mats, sys.src_kind, sys.src_par, sys.fsrc_kind, sys.fsrc_par,
-                               sys.table, bounds, uforce, sys.kinematic, A, B, C, float(t0), h,
+                _k.run_segment(sys.kdata, sys.kindex, bounds, uforce, A, B, C, float(t0), h,
                                0, 0, substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters,
                                False, *probe)
                 probe_ready = True
@@ -485,8 +484,7 @@ def simulate(
         k1 = i1 // substeps + 1 if last else (i1 + substeps - 1) // substeps
         BOUNDS[k0:k1] = bounds
         UHIST[k0:k1] = uforce
-        _k.run_segment(sys.mats, sys.src_kind, sys.src_par, sys.fsrc_kind, sys.fsrc_par,
-                       sys.table, bounds, uforce, sys.kinematic, A, B, C, float(t0), h, i0, i1,
+        _k.run_segment(sys.kdata, sys.kindex, bounds, uforce, A, B, C, float(t0), h, i0, i1,
                        substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters, last, *probe)
         if counters[2] in (_k.STATUS_ZENO, _k.STATUS_NONFINITE):
             break
@@ -548,13 +546,12 @@ def simulate_batch(
     nf = ref.n_free
     nfr = len(ref.friction)
     nu = len(ref.actuators)
-    mats3 = tuple(np.ascontiguousarray(np.stack([s.mats[i] for s in syss])) for i in range(_k.N_MATS))
-    ntab = max(s.table.size for s in syss)
-    table2 = np.zeros((nb, ntab))
+    # packed systems: identical layouts up to the table, which comes last (zero-padded)
+    ndata = max(s.kdata.size for s in syss)
+    P2 = np.zeros((nb, ndata))
     for r, s in enumerate(syss):
-        table2[r, : s.table.size] = s.table
-    src_par3 = np.ascontiguousarray(np.stack([s.src_par for s in syss]))
-    fsrc_par3 = np.ascontiguousarray(np.stack([s.fsrc_par for s in syss]))
+        P2[r, : s.kdata.size] = s.kdata
+    IX2 = np.ascontiguousarray(np.stack([s.kindex for s in syss]))
     bounds2 = np.ascontiguousarray(np.stack([s.bounds for s in syss]))
     uforce2 = np.ascontiguousarray(np.stack([s.forces for s in syss]))
     y2 = np.zeros((nb, 2 * nf + _k.N_ENERGY))
@@ -572,9 +569,8 @@ def simulate_batch(
               np.zeros((nb, 1, nfr)), np.zeros((nb, 1, nfr), dtype=np.int64),
               np.zeros((nb, 1, _k.N_ENERGY)))
     start = _time.perf_counter()
-    _k.run_batch(mats3, ref.src_kind, src_par3, ref.fsrc_kind, fsrc_par3, table2, bounds2,
-                 uforce2, ref.kinematic, A, B, C, float(t0), h, n_out * substeps, substeps, y2,
-                 mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
+    _k.run_batch(P2, IX2, bounds2, uforce2, A, B, C, float(t0), h, n_out * substeps, substeps,
+                 y2, mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
     wall = (_time.perf_counter() - start) / nb
     t = t0 + dt * np.arange(n_out + 1)
     out = []
