@@ -150,6 +150,80 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
     click.echo(msg)
 
 
+@cli.command()
+@click.option("--target-inertance", "target", default="3000", show_default=True,
+              help="Target inertance b* [kg]: a number, or START:END for a linear ramp over the run.")
+@click.option("--amplitude", type=float, default=0.02, show_default=True, callback=_positive,
+              help="Displacement amplitude of the driven end [m].")
+@click.option("--frequency", type=float, default=1.0, show_default=True, callback=_positive,
+              help="Excitation frequency [Hz].")
+@click.option("--friction", type=float, default=50.0, show_default=True, callback=_nonneg,
+              help="Inherent friction f [N].")
+@click.option("--inertance", type=float, default=None, callback=_positive,
+              help="The device's own inertance b [kg] (prototype: 600).")
+@click.option("--compensator", is_flag=True, help="Add the compensator (paper eq. 9, Fig. 10).")
+@click.option("--model", type=click.Choice(["nonlinear", "ideal"]), default="nonlinear",
+              show_default=True, help="Eq. 7 (with the screw) or eq. 6.")
+@click.option("--f-max", type=float, default=4000.0, show_default=True, callback=_nonneg,
+              help="Bound of the MR force [N].")
+@click.option("--compensator-max", type=float, default=4000.0, show_default=True,
+              callback=_nonneg, help="Bound of the compensator force [N].")
+@click.option("--sample-rate", type=float, default=1000.0, show_default=True, callback=_positive,
+              help="Controller sample rate [Hz] (zero-order hold).")
+@click.option("--current-drive", is_flag=True,
+              help="Command a coil current (inverse device chain, coil lag) instead of the force.")
+@click.option("--duration", type=float, default=10.0, show_default=True, callback=_positive,
+              help="Simulated time [s].")
+@click.option("--dt-out", type=float, default=1e-3, show_default=True, callback=_positive,
+              help="Output step [s].")
+@click.option("--output", type=click.Path(dir_okay=False), required=True, help="CSV to write.")
+@click.option("--summary", type=click.Path(dir_okay=False), default=None,
+              help="Per-cycle CSV: target, fitted inertance, reachable fraction, energies.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Image of b' against b*, the forces and the compensator power.")
+def track(target, amplitude, frequency, friction, inertance, compensator, model, f_max,
+          compensator_max, sample_rate, current_drive, duration, dt_out, output, summary, plot):
+    """Equivalent-inertance control (paper Figs. 9-12): make the SAI act as an inerter b*.
+
+    The CSV has time_s, target_inertance_kg, relative_acceleration_m_s2,
+    relative_velocity_m_s, force_N (at the fixed end, compensator included), mr_force_N,
+    compensator_force_N (F_com of eq. 9: F = F_b + F_MR + f - F_com) and
+    equivalent_inertance_kg (F/Δa, empty where |Δa| < 5 % of its peak).
+    """
+    from dataclasses import replace
+
+    from .controllers import Target
+    from .device import PROTOTYPE
+    from .io import save_figure, write_csv
+    from .systems import SAIModel, TrackSetup, run_track
+
+    tgt = Target.parse(target, duration)
+    sai = SAIModel(inertance=inertance if inertance is not None else PROTOTYPE.inertance,
+                   friction=friction, mr_force=0.0, screw_stiffness=PROTOTYPE.screw_stiffness,
+                   screw_damping=PROTOTYPE.screw_damping, model=model)
+    setup = TrackSetup(target=tgt, amplitude=amplitude, frequency=frequency, sai=sai,
+                       compensator=compensator, f_max=f_max, compensator_max=compensator_max,
+                       sample_period=1.0 / sample_rate, current_drive=current_drive)
+    res = run_track(setup, duration=duration, dt=dt_out)
+    write_csv(res.to_frame(), output, float_format="%.9g")
+    cyc = res.summary()
+    if summary:
+        write_csv(cyc, summary)
+    if plot:
+        from .plotting import tracking_figure
+
+        fig, _ = tracking_figure(res)
+        save_figure(fig, plot, dpi=100)
+    last = cyc.iloc[-1] if len(cyc) else None
+    msg = f"wrote {output}"
+    if last is not None:
+        msg += (f": last cycle target {last['target_inertance_kg']:.0f} kg, fitted "
+                f"{last['fitted_inertance_kg']:.0f} kg, reachable {last['reachable_fraction']:.0%}")
+        if compensator:
+            msg += f", compensator supplies {last['compensator_net_supplied_J']:.1f} J/cycle net"
+    click.echo(msg)
+
+
 def _apply_params(sai, path, current):
     """Overlay a fit file's parameters on an SAIModel (for --params)."""
     from dataclasses import replace

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rig_loops", "force_time", "fit_overlay"]
+__all__ = ["rig_loops", "force_time", "fit_overlay", "tracking_figure"]
 
 
 def _mpl():
@@ -108,3 +108,49 @@ def fit_overlay(records, fit, *, axes=None):
         row[0].legend(fontsize=7, markerscale=6)
     fig.tight_layout()
     return fig, axes
+
+
+def tracking_figure(track, *, axes=None):
+    """Inertance tracking: b' and the per-cycle fit against b*, forces, compensator power."""
+    plt = _mpl()
+    from .analysis import cycle_inertance, cycle_slices
+
+    if axes is None:
+        fig, axes = plt.subplots(3, 1, figsize=(9, 8.5), sharex=True)
+    else:
+        fig = axes[0].figure
+    t = track.time
+    ax = axes[0]
+    ax.plot(t, track.equivalent_inertance(), ".", ms=1.2, color="0.55", label="b' = F/Δa (masked near Δa = 0)")
+    ax.plot(t, track.target, "k-", lw=1.2, label="target b*")
+    f = track.setup.frequency
+    sl = cycle_slices(t, f)
+    bc = cycle_inertance(t, track.force, track.relative_acceleration, f)
+    ax.step([t[s][0] for s in sl] + [t[sl[-1]][-1]] if sl else [], list(bc) + [bc[-1]] if sl else [],
+            where="post", color="C3", lw=1.5, label="per-cycle least-squares b'")
+    top = 1.5 * max(float(np.nanmax(track.target)), 1.0)
+    ax.set_ylim(-0.5 * top, top)
+    ax.set_ylabel("inertance [kg]")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    ax = axes[1]
+    ax.plot(t, track.force / 1e3, lw=0.8, label="device force F")
+    ax.plot(t, track.target * track.relative_acceleration / 1e3, "k--", lw=0.8, label="b*·Δa")
+    ax.plot(t, track.mr_force / 1e3, lw=0.8, label="MR force")
+    if track.setup.compensator:
+        ax.plot(t, track.compensator_force / 1e3, lw=0.8, label="compensator F_com")
+    ax.set_ylabel("force [kN]")
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    ax.grid(alpha=0.3)
+    ax = axes[2]
+    p_mr = track.mr_force * track.relative_velocity
+    ax.plot(t, p_mr, lw=0.8, label="power absorbed by MR (≥ 0)")
+    if track.setup.compensator:
+        ax.plot(t, track.compensator_force * track.relative_velocity, lw=0.8,
+                label="power supplied by compensator")
+    ax.set_ylabel("power [W]")
+    ax.set_xlabel("time [s]")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig, np.asarray(axes)

@@ -251,7 +251,7 @@ def _identification_section(out: Path, device: SAIDevice, progress) -> list:
     from .plotting import fit_overlay
 
     truth_sai = {c: SAIModel(inertance=device.inertance, friction=device.friction,
-                             mr_force=float(device.field_force(c)) + device.viscous_coefficient * 0.08,
+                             mr_force=float(device.field_force(c)),
                              screw_stiffness=device.screw_stiffness,
                              screw_damping=device.screw_damping) for c in (0.0, 0.5, 1.0)}
     slow = synthesize_record(truth_sai[0.0], amplitude=0.01, frequency=0.1, cycles=1.5, start=2.0,
@@ -262,7 +262,8 @@ def _identification_section(out: Path, device: SAIDevice, progress) -> list:
                               jitter=0.2, harmonic_distortion=0.02)
             for k, (c, f) in enumerate([(0.5, 0.5), (0.5, 1.0), (1.0, 1.0)])]
     fe = identify_friction(slow, inertance=device.inertance)
-    fit = fit_rig(recs, friction=fe.friction, inertance=device.inertance)
+    fit = fit_rig(recs, friction=fe.friction, inertance=device.inertance,
+                  initial={"screw_stiffness": 3.0e6, "screw_damping": 4000.0})
     if progress:
         progress(f"  identification: {fit.nfev} model evaluations in {fit.fit_time_s:.1f} s")
     fig, _ = fit_overlay(recs, fit)
@@ -285,7 +286,8 @@ def _identification_section(out: Path, device: SAIDevice, progress) -> list:
         "offset, sampling jitter of 20 % of the 1 ms interval, a 2 % third harmonic in the "
         "servo motion, each record starting mid-motion.  Friction first from the slow 0 A "
         f"record ({fe.friction:.2f} ± {fe.friction_stderr:.2f} N against {device.friction:g} N), "
-        "then k_s, c_s, F_MR per current and the offset jointly (`inerter identify`).",
+        "then k_s, c_s, F_MR per current and the offset jointly (`inerter identify`), "
+        "starting from k_s = 3.0e6 N/m, c_s = 4000 N·s/m.",
         "",
         fit.to_markdown(truth),
         "",

@@ -25,7 +25,8 @@ from .engine.core import SimulationResult, simulate
 from .excitation import Sine
 from .network import GROUND, Network
 
-__all__ = ["MODELS", "SAIModel", "sai_network", "RigSetup", "RigResult", "rig_network", "run_rig"]
+__all__ = ["MODELS", "SAIModel", "sai_network", "RigSetup", "RigResult", "rig_network", "run_rig",
+           "TrackSetup", "TrackResult", "track_network", "run_track"]
 
 MODELS = ("nonlinear", "ideal")
 
@@ -258,3 +259,174 @@ def run_rig(setup: RigSetup | None = None, *, duration: float = 10.0, dt: float 
     setup = setup or RigSetup()
     res = simulate(rig_network(setup), duration=duration, dt=dt, substeps=substeps, **kwargs)
     return RigResult(setup, res)
+
+
+# ------------------------------------------------------------------ inertance tracking
+@dataclass(frozen=True)
+class TrackSetup:
+    """Equivalent-inertance control on the rig (paper Figs. 9–12).
+
+    The driven end follows a sine; the controller sets the MR force (directly, or as a
+    current through the coil with ``current_drive``) and, with ``compensator``, a
+    parallel force element, so that the device force approaches ``b*(t)·Δa``.
+    """
+
+    target: object = None  # controllers.Target; default 3000 kg
+    amplitude: float = 0.02
+    frequency: float = 1.0
+    sai: SAIModel = field(default_factory=lambda: SAIModel(friction=50.0))
+    compensator: bool = False
+    f_max: float = 4000.0
+    compensator_max: float = 4000.0
+    sample_period: float = 1e-3
+    current_drive: bool = False
+    device: SAIDevice = PROTOTYPE
+
+    def __post_init__(self):
+        from .controllers import Target
+
+        if self.target is None:
+            object.__setattr__(self, "target", Target(3000.0))
+        _pos("amplitude", self.amplitude, allow_zero=False)
+        _pos("frequency", self.frequency, allow_zero=False)
+        _pos("f_max", self.f_max)
+        _pos("compensator_max", self.compensator_max)
+        _pos("sample_period", self.sample_period, allow_zero=False)
+
+
+@dataclass(eq=False)
+class TrackResult:
+    """A tracking run: engine result, the controller's log and derived quantities."""
+
+    setup: TrackSetup
+    result: SimulationResult
+    log: dict
+
+    @property
+    def time(self):
+        return self.result.time
+
+    @property
+    def relative_velocity(self):
+        return self.result.node("x1")[1]
+
+    @property
+    def relative_acceleration(self):
+        return self.result.node("x1")[2]
+
+    @property
+    def force(self):
+        """Device force at the fixed end, compensator included [N]."""
+        return self.result.transmitted_force(GROUND)
+
+    def _sample(self, key):
+        """A controller-log quantity held (ZOH) onto the output grid."""
+        ts = np.asarray(self.log["time_s"])
+        vals = np.asarray(self.log[key], dtype=float)
+        idx = np.clip(np.searchsorted(ts, self.time + 1e-12, side="right") - 1, 0, len(ts) - 1)
+        return vals[idx]
+
+    @property
+    def target(self):
+        return self.setup.target(self.time)
+
+    @property
+    def mr_force(self):
+        """Signed MR share of the Coulomb element (its bound is f + u) [N]."""
+        k = self.result.friction.index("sai.friction")
+        bound = self.result.bounds[:, k]
+        f = self.setup.sai.friction
+        share = np.where(bound > 0, (bound - f) / np.where(bound > 0, bound, 1.0), 0.0)
+        return share * self.result.forces["sai.friction"]
+
+    @property
+    def compensator_force(self):
+        """F_com of eq. 9 (F = F_b + F_MR + f − F_com) [N]; zero without compensator."""
+        if "compensator" in self.result.forces:
+            return -self.result.forces["compensator"]
+        return np.zeros_like(self.time)
+
+    def equivalent_inertance(self):
+        from .analysis import equivalent_inertance
+
+        return equivalent_inertance(self.force, self.relative_acceleration)
+
+    def to_frame(self):
+        import pandas as pd
+
+        data = {
+            "time_s": self.time,
+            "target_inertance_kg": self.target,
+            "relative_acceleration_m_s2": self.relative_acceleration,
+            "relative_velocity_m_s": self.relative_velocity,
+            "force_N": self.force,
+            "mr_force_N": self.mr_force,
+            "compensator_force_N": self.compensator_force,
+            "equivalent_inertance_kg": self.equivalent_inertance(),
+        }
+        if self.setup.current_drive:
+            data["current_command_A"] = self._sample("current_command_A")
+            data["current_A"] = self._sample("current_A")
+        return pd.DataFrame(data)
+
+    def summary(self):
+        """Per-cycle table: target, fitted inertance, reachable fraction, energies."""
+        import pandas as pd
+
+        from .analysis import cycle_inertance, cycle_slices, energy_split
+
+        f = self.setup.frequency
+        t = self.time
+        slices = cycle_slices(t, f)
+        b_fit = cycle_inertance(t, self.force, self.relative_acceleration, f)
+        el = self.result.system.network.elements["sai.friction"]
+        w = self.result.relative(el.i, el.j)[1]
+        mr = energy_split(t, self.mr_force, w, f)
+        fr = energy_split(t, self.result.forces["sai.friction"] - self.mr_force, w, f)
+        comp = energy_split(t, -self.compensator_force, self.relative_velocity, f)
+        ts = np.asarray(self.log["time_s"])
+        need = np.asarray(self.log["mr_need_N"])
+        rows = []
+        for k, s in enumerate(slices):
+            lo, hi = t[s][0], t[s][-1]
+            sel = (ts >= lo - 1e-12) & (ts <= hi + 1e-12)
+            reach = float(np.mean((need[sel] > 0) & (need[sel] <= self.setup.f_max))) if sel.any() else float("nan")
+            rows.append({
+                "cycle": k + 1,
+                "target_inertance_kg": float(np.mean(self.target[s])),
+                "fitted_inertance_kg": float(b_fit[k]),
+                "reachable_fraction": reach,
+                "mr_absorbed_J": float(mr["absorbed_J"][k]),
+                "mr_supplied_J": float(mr["supplied_J"][k]),
+                "friction_absorbed_J": float(fr["absorbed_J"][k]),
+                "compensator_absorbed_J": float(comp["absorbed_J"][k]),
+                "compensator_supplied_J": float(comp["supplied_J"][k]),
+                "compensator_net_supplied_J": float(-comp["net_absorbed_J"][k]),
+                "compensator_peak_power_W": float(comp["peak_supplied_W"][k]),
+            })
+        return pd.DataFrame(rows)
+
+
+def track_network(setup: TrackSetup) -> Network:
+    """The rig network, plus the compensator's force element when asked."""
+    net = rig_network(RigSetup(amplitude=setup.amplitude, frequency=setup.frequency, sai=setup.sai))
+    if setup.compensator:
+        net.add_force_element("compensator", "x1", GROUND, 0.0)
+    return net
+
+
+def run_track(setup: TrackSetup | None = None, *, duration: float = 10.0, dt: float = 1e-3) -> TrackResult:
+    """Simulate inertance tracking (see :class:`TrackSetup`)."""
+    from .controllers import CoilDrive, InertanceTracking
+
+    setup = setup or TrackSetup()
+    ctrl = InertanceTracking(
+        target=setup.target, inertance=setup.sai.inertance, friction=setup.sai.friction,
+        ends=("x1", GROUND), mr_element="sai.friction",
+        compensator="compensator" if setup.compensator else None, f_max=setup.f_max,
+        compensator_max=setup.compensator_max,
+        drive=CoilDrive(setup.device) if setup.current_drive else None,
+        sample_period=setup.sample_period,
+    )
+    res = simulate(track_network(setup), duration=duration, dt=dt, controller=ctrl)
+    return TrackResult(setup, res, ctrl.history)

@@ -1,0 +1,135 @@
+"""Inertance tracking and the compensator (paper Figs. 9-12)."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from inerter import InerterValueError, PROTOTYPE, SAIModel
+from inerter.analysis import analytic_reachable_fraction, cycle_inertance, equivalent_inertance
+from inerter.controllers import Target
+from inerter.systems import TrackSetup, run_track
+
+
+def _run(target=3000.0, model="ideal", friction=50.0, compensator=False, duration=4.0, **kw):
+    setup = TrackSetup(target=Target(target) if not isinstance(target, Target) else target,
+                       sai=SAIModel(friction=friction, model=model), compensator=compensator, **kw)
+    return run_track(setup, duration=duration)
+
+
+@pytest.mark.parametrize("bstar", [0.0, 300.0, 1500.0, 3000.0, 5000.0])
+def test_ideal_with_compensator_tracks_exactly_within_bounds(bstar):
+    r = _run(bstar, compensator=True)
+    F, da = r.force, r.relative_acceleration
+    comp = r.compensator_force
+    inside = np.abs(comp) < r.setup.compensator_max - 1e-9
+    inside[-1] = False  # the end point is after the last controller sample
+    # at the controller's sample instants (the output grid) the force is b*·Δa exactly
+    err = np.abs(F - bstar * da)[inside]
+    assert err.max() < 1e-8 * max(1.0, np.abs(F).max())
+    b_cyc = cycle_inertance(r.time, F, da, 1.0)[1:]
+    assert np.all(np.abs(b_cyc - bstar) <= 0.01 * max(bstar, 100.0))
+
+
+def test_without_compensator_the_mr_element_never_pushes_and_reach_is_the_quadrant_law():
+    for bstar, friction in ((3000.0, 0.0), (3000.0, 50.0), (6000.0, 50.0), (200.0, 0.0)):
+        r = _run(bstar, friction=friction, duration=5.0)
+        el = r.result.system.network.elements["sai.friction"]
+        w = r.result.relative(el.i, el.j)[1]
+        assert np.all(r.result.forces["sai.friction"] * w >= -1e-9)  # dissipates at every sample
+        assert np.all(r.mr_force * w >= -1e-9)
+        k = r.result.friction.index("sai.friction")
+        assert np.all(r.result.bounds[:, k] >= friction - 1e-12)
+        assert np.all(r.result.bounds[:, k] <= friction + r.setup.f_max + 1e-9)
+        frac = r.summary()["reachable_fraction"].iloc[1:].mean()
+        exact = analytic_reachable_fraction(bstar, 600.0, friction, 0.02, 1.0, 4000.0)
+        assert abs(frac - exact) < 0.01, (bstar, friction, frac, exact)
+
+
+def test_segmented_without_compensator_continuous_with():
+    no = _run(3000.0, friction=0.0, duration=4.0)
+    yes = _run(3000.0, friction=0.0, compensator=True, duration=4.0)
+    b_no = cycle_inertance(no.time, no.force, no.relative_acceleration, 1.0)[-1]
+    b_yes = cycle_inertance(yes.time, yes.force, yes.relative_acceleration, 1.0)[-1]
+    assert 600.0 < b_no < 0.75 * 3000.0  # only part of the target
+    assert abs(b_yes - 3000.0) < 1.0
+
+
+def test_compensator_energy_is_what_the_mr_element_and_friction_dissipate():
+    r = _run(3000.0, friction=50.0, compensator=True, duration=5.0)
+    s = r.summary().iloc[2:]
+    # over a cycle the ideal inerter stores no net energy: the compensator must supply the
+    # dissipation of the MR element and the friction
+    np.testing.assert_allclose(s["compensator_net_supplied_J"],
+                               s["mr_absorbed_J"] + s["friction_absorbed_J"], rtol=2e-3)
+    assert (s["mr_supplied_J"] == 0).all()
+
+
+def test_nonlinear_model_tracks_near_target_with_ringing():
+    r = _run(3000.0, model="nonlinear", compensator=True, duration=5.0)
+    b = r.summary()["fitted_inertance_kg"].iloc[2:]
+    # the screw's compliance filters the delivered force: a few percent short
+    assert np.all(np.abs(b - 3000.0) < 0.08 * 3000.0)
+
+
+def test_coil_lag_is_respected_and_slows_the_mr_force():
+    r = _run(3000.0, duration=2.0, current_drive=True)
+    log = r.log
+    cur = np.asarray(log["current_A"])
+    cmd = np.asarray(log["current_command_A"])
+    assert np.all(cur <= PROTOTYPE.coil.max_current + 1e-12) and np.all(cur >= -1e-12)
+    tau = PROTOTYPE.coil.time_constant
+    dt = r.setup.sample_period
+    # the midpoint current moves at most by the lag's step response in one sample
+    assert np.all(np.abs(np.diff(cur)) <= (1 - np.exp(-dt / tau)) * PROTOTYPE.coil.max_current + 1e-12)
+    assert np.max(np.abs(cur - cmd)) > 0.05  # the current visibly lags its command
+
+
+def test_controller_runs_at_its_sample_rate():
+    r = _run(3000.0, duration=1.0, sample_period=0.01)
+    ts = np.asarray(r.log["time_s"])
+    np.testing.assert_allclose(np.diff(ts), 0.01, atol=1e-12)
+    k = r.result.friction.index("sai.friction")
+    b = r.result.bounds[:, k]
+    changes = np.flatnonzero(np.diff(b)) + 1
+    assert np.all(np.isclose((r.time[changes] * 100) % 1, 0, atol=1e-6)
+                  | np.isclose((r.time[changes] * 100) % 1, 1, atol=1e-6))
+
+
+def test_equivalent_inertance_mask():
+    b = equivalent_inertance(np.array([1.0, 2.0, 3.0]), np.array([0.0, 1.0, 0.01]))
+    assert np.isnan(b[0]) and b[1] == 2.0 and np.isnan(b[2])
+
+
+def test_target_parsing():
+    assert Target.parse("3000", 10)(5.0) == 3000.0
+    assert Target.parse("0:6000", 10)(5.0) == 3000.0
+    with pytest.raises(InerterValueError):
+        Target.parse("a:b", 10)
+    with pytest.raises(InerterValueError):
+        Target.parse("-5", 10)
+
+
+def test_track_cli_contract(tmp_path):
+    out, cyc, png = tmp_path / "t.csv", tmp_path / "c.csv", tmp_path / "t.png"
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "track", "--target-inertance",
+                        "0:6000", "--amplitude", "0.02", "--frequency", "1.0", "--friction", "50",
+                        "--compensator", "--model", "ideal", "--duration", "3", "--output",
+                        str(out), "--summary", str(cyc), "--plot", str(png)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    df = pd.read_csv(out)
+    for col in ("time_s", "target_inertance_kg", "relative_acceleration_m_s2",
+                "relative_velocity_m_s", "force_N", "mr_force_N", "compensator_force_N",
+                "equivalent_inertance_kg"):
+        assert col in df.columns
+    assert df["equivalent_inertance_kg"].isna().any()  # masked near Δa = 0: empty cells
+    s = pd.read_csv(cyc)
+    assert list(s["cycle"]) == [1, 2, 3]
+    assert png.stat().st_size > 10_000
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "track", "--target-inertance", "x",
+                        "--output", str(out)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
