@@ -14,6 +14,10 @@ __all__ = [
     "cycle_inertance",
     "energy_split",
     "analytic_reachable_fraction",
+    "frequency_response",
+    "transfer_function",
+    "harmonic_amplitude",
+    "stepped_sine",
 ]
 
 #: b' = F/Δa is masked where |Δa| is below this fraction of its peak over the run.
@@ -126,3 +130,161 @@ def analytic_reachable_fraction(target: float, inertance: float, friction: float
     hi = math.asin(min(1.0, (friction + f_max) / D))
     lo = math.asin(min(1.0, friction / D))
     return (hi - lo) / math.pi
+
+
+# --------------------------------------------------------------------------- frequency domain
+def _linear_parts(network, friction: str, amplitude: float | None, frequency: float | None):
+    """Mass, damping and stiffness matrices of the linear part of a network.
+
+    ``friction="remove"`` drops friction elements; ``"equivalent"`` replaces each by the
+    viscous damper dissipating the same energy per cycle of a harmonic motion of relative
+    amplitude ``amplitude`` at ``frequency``, ``c_eq = 4F/(π ω X)`` (describing function).
+    Force elements (actuators) are dropped.
+    """
+    from .engine.compile import compile_network
+    from .network import Friction
+
+    if friction not in ("remove", "equivalent"):
+        raise InerterValueError(f"`friction` must be 'remove' or 'equivalent', got {friction!r}.")
+    sysc = compile_network(network)
+    C = sysc.C.copy()
+    if friction == "equivalent":
+        if not (amplitude and amplitude > 0 and frequency and frequency > 0):
+            raise InerterValueError("`friction='equivalent'` needs a positive relative `amplitude` "
+                                    "[m] and `frequency` [Hz].")
+        idx = {n: k for k, n in enumerate(sysc.coords)}
+        for el in network.elements_of(Friction):
+            g = np.zeros(len(sysc.coords))
+            if el.i in idx:
+                g[idx[el.i]] += 1
+            if el.j in idx:
+                g[idx[el.j]] -= 1
+            c_eq = 4 * el.bound / (math.pi * 2 * math.pi * frequency * amplitude)
+            C += c_eq * np.outer(g, g)
+    return sysc, sysc.M, C, sysc.K
+
+
+def frequency_response(network, frequency, *, output: str, input: str | None = None,
+                       friction: str = "remove", amplitude: float | None = None,
+                       equivalent_frequency: float | None = None):
+    """Complex displacement transfer ``X_output / X_input`` at ``frequency`` [Hz].
+
+    ``input`` is a driven node (default: the only one).  Equal to the acceleration
+    transmissibility ``A_output/A_input`` (both sides carry the same ``(iω)²``).
+    Friction elements are removed or linearised (see :func:`_linear_parts`); with
+    ``friction="equivalent"`` and no ``equivalent_frequency``, each frequency uses its own
+    ``c_eq``.
+
+    Examples
+    --------
+    >>> from inerter.systems import IsolatorSetup, isolator_network
+    >>> net = isolator_network(IsolatorSetup(device="none"))
+    >>> H = frequency_response(net, [1.0], output="payload")
+    >>> round(float(abs(H[0])), 3)
+    2.539
+    """
+    f = np.atleast_1d(np.asarray(frequency, dtype=float))
+    if np.any(f <= 0) or not np.all(np.isfinite(f)):
+        raise InerterValueError("`frequency` values must be finite and positive.")
+    if friction == "equivalent" and equivalent_frequency is None:
+        return np.array([frequency_response(network, [fi], output=output, input=input,
+                                            friction=friction, amplitude=amplitude,
+                                            equivalent_frequency=fi)[0] for fi in f])
+    sysc, M, C, K = _linear_parts(network, friction, amplitude, equivalent_frequency)
+    nf = sysc.n_free
+    if input is None:
+        if len(sysc.driven) != 1:
+            raise InerterValueError(f"give `input`: the network has driven nodes {list(sysc.driven)}.")
+        input = sysc.driven[0]
+    if input not in sysc.driven:
+        raise InerterValueError(f"`input` {input!r} is not a driven node.")
+    p = nf + sysc.driven.index(input)
+    if output == input:
+        return np.ones(f.size, dtype=complex)
+    if output not in sysc.free:
+        raise InerterValueError(f"`output` {output!r} is not a free node.")
+    o = sysc.free.index(output)
+    out = np.empty(f.size, dtype=complex)
+    for k, fk in enumerate(f):
+        s = 2j * math.pi * fk
+        Z = M * s * s + C * s + K
+        x = np.linalg.solve(Z[:nf, :nf], -Z[:nf, p])
+        out[k] = x[o]
+    return out
+
+
+def transfer_function(network, *, output: str, input: str | None = None,
+                      friction: str = "remove", amplitude: float | None = None,
+                      frequency: float | None = None):
+    """The linear part as a :class:`control.TransferFunction` ``X_output(s)/X_input(s)``.
+
+    Built from the state-space form of ``M ẍ + C ẋ + K x = −(M_p s² + C_p s + K_p) x_p``
+    (the inerter ↔ capacitor analogy: an inerter is a mass matrix entry between two
+    nodes).  Needs a positive-definite free mass matrix (every free node has inertance).
+    """
+    import control
+
+    sysc, M, C, K = _linear_parts(network, friction, amplitude, frequency)
+    nf = sysc.n_free
+    if input is None:
+        input = sysc.driven[0] if len(sysc.driven) == 1 else None
+    if input not in sysc.driven:
+        raise InerterValueError(f"`input` {input!r} is not a driven node.")
+    if output not in sysc.free:
+        raise InerterValueError(f"`output` {output!r} is not a free node.")
+    p = nf + sysc.driven.index(input)
+    Mi = np.linalg.inv(M[:nf, :nf])
+    mp, cp, kp = M[:nf, p], C[:nf, p], K[:nf, p]
+    # x = z + Mi mp-term: remove the s^2 feedthrough with z = x + Mi mp x_p
+    A = np.block([[np.zeros((nf, nf)), np.eye(nf)],
+                  [-Mi @ K[:nf, :nf], -Mi @ C[:nf, :nf]]])
+    # with q = x + Mi mp u:  M q'' + C q' + K q = (C Mi mp - cp) u' + (K Mi mp - kp) u
+    e = Mi @ mp
+    b1 = Mi @ (C[:nf, :nf] @ e - cp)
+    b0 = Mi @ (K[:nf, :nf] @ e - kp)
+    # first-order form with input derivative: state w = [q, q' - b1 u]
+    B = np.concatenate([b1, b0 - Mi @ C[:nf, :nf] @ b1])
+    Cm = np.zeros((1, 2 * nf))
+    Cm[0, sysc.free.index(output)] = 1.0
+    D = np.array([[-e[sysc.free.index(output)]]])
+    return control.ss2tf(control.ss(A, B.reshape(-1, 1), Cm, D))
+
+
+def harmonic_amplitude(time, signal, frequency: float) -> complex:
+    """Complex amplitude of the ``frequency`` component of ``signal`` (least squares
+    on whole periods): ``signal ≈ Re(A e^{iωt}) + mean``."""
+    t = np.asarray(time, dtype=float)
+    y = np.asarray(signal, dtype=float)
+    w = 2 * math.pi * frequency
+    B = np.column_stack([np.cos(w * t), np.sin(w * t), np.ones_like(t)])
+    c, *_ = np.linalg.lstsq(B, y, rcond=None)
+    return complex(c[0], -c[1])
+
+
+def stepped_sine(make_network, frequencies, *, output: str, input: str,
+                 settle_cycles: int = 10, measure_cycles: int = 4, min_settle: float = 5.0,
+                 dt: float = 1e-3, progress=None):
+    """Measured transmissibility of a (nonlinear) network by stepped-sine simulation.
+
+    ``make_network(f)`` returns the network driven at ``f`` [Hz].  Each run settles for
+    ``max(min_settle, settle_cycles/f)`` seconds, then the fundamental of the output and
+    input accelerations over ``measure_cycles`` whole periods gives the complex ratio.
+    """
+    from .engine.core import simulate
+
+    out = []
+    for k, f in enumerate(np.asarray(frequencies, dtype=float)):
+        period = 1.0 / f
+        settle = max(min_settle, settle_cycles * period)
+        n_settle = int(math.ceil(settle / period))
+        duration = (n_settle + measure_cycles) * period
+        n = int(math.ceil(duration / dt))
+        res = simulate(make_network(f), duration=n * dt, dt=dt)
+        t = res.time
+        m = (t >= t[-1] - measure_cycles * period + 0.5 * dt)
+        ao = harmonic_amplitude(t[m], res.node(output)[2][m], f)
+        ai = harmonic_amplitude(t[m], res.node(input)[2][m], f)
+        out.append(ao / ai)
+        if progress:
+            progress(k + 1)
+    return np.array(out)

@@ -224,6 +224,179 @@ def track(target, amplitude, frequency, friction, inertance, compensator, model,
     click.echo(msg)
 
 
+def _sdof_options(f):
+    for opt in reversed([
+        click.option("--mass", type=float, default=557.0, show_default=True, callback=_positive,
+                     help="Payload mass m [kg]."),
+        click.option("--stiffness", type=float, default=22000.0, show_default=True,
+                     callback=_nonneg, help="Spring stiffness k [N/m]."),
+        click.option("--damping", type=float, default=1500.0, show_default=True,
+                     callback=_nonneg, help="Damper c [N s/m]."),
+    ]):
+        f = opt(f)
+    return f
+
+
+@cli.command()
+@_sdof_options
+@click.option("--amplitude", type=float, default=0.05, show_default=True, callback=_positive,
+              help="Base displacement amplitude [m].")
+@click.option("--frequency", type=float, default=1.0, show_default=True, callback=_positive,
+              help="Base excitation frequency [Hz].")
+@click.option("--device", type=click.Choice(["none", "sai"]), default="sai", show_default=True,
+              help="No device (conventional isolator) or the SAI between base and payload.")
+@click.option("--inertance", type=float, default=600.0, show_default=True, callback=_positive,
+              help="SAI inertance b [kg].")
+@click.option("--friction", type=float, default=310.0, show_default=True, callback=_nonneg,
+              help="SAI inherent friction f [N].")
+@click.option("--current", type=float, default=None, callback=_nonneg,
+              help="Constant coil current [A] (MR force from the prototype's device chain).")
+@click.option("--controller", type=click.Choice(["inertance"]), default=None,
+              help="Semi-active control law: 'inertance' tracks --target-inertance.")
+@click.option("--target-inertance", default=None,
+              help="b* [kg] for --controller inertance (default: --inertance): B or START:END.")
+@click.option("--compensator", is_flag=True, help="Add the compensator (needs --controller).")
+@click.option("--model", type=click.Choice(["ideal", "nonlinear"]), default="ideal",
+              show_default=True, help="Eq. 10 with the ideal SAI, or with the screw's compliance.")
+@click.option("--duration", type=float, default=20.0, show_default=True, callback=_positive,
+              help="Simulated time [s].")
+@click.option("--dt-out", type=float, default=1e-3, show_default=True, callback=_positive,
+              help="Output step [s].")
+@click.option("--output", type=click.Path(dir_okay=False), required=True, help="CSV to write.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Image of the payload acceleration and the device force.")
+def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, friction, current,
+            controller, target_inertance, compensator, model, duration, dt_out, output, plot):
+    """The paper's SDOF isolator (eq. 10, Figs. 13-14) under a sinusoidal base motion.
+
+    The CSV has time_s, base_displacement_m, payload_displacement_m,
+    payload_velocity_m_s, payload_acceleration_m_s2 (absolute) and device_force_N.
+    """
+    from .controllers import Target
+    from .device import PROTOTYPE
+    from .io import save_figure, write_csv
+    from .systems import IsolatorSetup, SAIModel, run_isolator
+
+    if current is not None and controller is not None:
+        raise click.UsageError("give either --current or --controller, not both.")
+    if compensator and controller is None:
+        raise click.UsageError("--compensator needs --controller inertance.")
+    if target_inertance is not None and controller is None:
+        raise click.UsageError("--target-inertance needs --controller inertance.")
+    mr = 0.0 if current is None else float(PROTOTYPE.field_force(_check_current(current)))
+    sai = SAIModel(inertance=inertance, friction=friction, mr_force=mr,
+                   screw_stiffness=PROTOTYPE.screw_stiffness,
+                   screw_damping=PROTOTYPE.screw_damping, model=model)
+    target = None
+    if controller == "inertance":
+        target = Target.parse(target_inertance if target_inertance is not None else str(inertance),
+                              duration)
+    setup = IsolatorSetup(mass=mass, stiffness=stiffness, damping=damping, amplitude=amplitude,
+                          frequency=frequency, device=device, sai=sai, target=target,
+                          compensator=compensator)
+    res = run_isolator(setup, duration=duration, dt=dt_out)
+    write_csv(res.to_frame(), output)
+    if plot:
+        from .plotting import isolator_figure
+
+        fig, _ = isolator_figure({f"{device}": res})
+        save_figure(fig, plot, dpi=100)
+    click.echo(f"wrote {output}: steady payload acceleration amplitude "
+               f"{res.steady_amplitude():.3f} m/s^2 ({res.result.n_events} stick/slip events)")
+
+
+def _check_current(current):
+    from .device import PROTOTYPE
+
+    if current > PROTOTYPE.coil.max_current:
+        raise click.BadParameter(f"must be <= {PROTOTYPE.coil.max_current} A, got {current!r}.",
+                                 param_hint="'--current'")
+    return current
+
+
+@cli.command()
+@_sdof_options
+@click.option("--inertance", type=float, default=0.0, show_default=True, callback=_nonneg,
+              help="Inertance b [kg] between base and payload (0: none).")
+@click.option("--friction", type=float, default=0.0, show_default=True, callback=_nonneg,
+              help="Coulomb friction f [N] of the device (removed in the linear curve).")
+@click.option("--fmin", type=float, default=0.1, show_default=True, callback=_positive,
+              help="Lowest frequency [Hz].")
+@click.option("--fmax", type=float, default=20.0, show_default=True, callback=_positive,
+              help="Highest frequency [Hz].")
+@click.option("--points", type=int, default=500, show_default=True,
+              help="Log-spaced frequencies.")
+@click.option("--stepped-sine", is_flag=True,
+              help="Also simulate a stepped sine with the friction in place (measured curve).")
+@click.option("--stepped-points", type=int, default=25, show_default=True,
+              help="Frequencies of the stepped sine (a subset of the grid).")
+@click.option("--amplitude", type=float, default=0.05, show_default=True, callback=_positive,
+              help="Base amplitude of the stepped sine [m].")
+@click.option("--output", type=click.Path(dir_okay=False), required=True, help="CSV to write.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, help="Bode-style image.")
+def transmissibility(mass, stiffness, damping, inertance, friction, fmin, fmax, points,
+                     stepped_sine, stepped_points, amplitude, output, plot):
+    """Absolute acceleration transmissibility payload/base of the SDOF isolator.
+
+    Linear part: |(b s^2 + c s + k) / ((m + b) s^2 + c s + k)| from the network (friction
+    removed).  The CSV has frequency_Hz, transmissibility, phase_deg, and with
+    --stepped-sine stepped_sine_transmissibility and stepped_sine_phase_deg on the rows
+    that were simulated.
+    """
+    import numpy as np
+    import pandas as pd
+
+    from .analysis import frequency_response, stepped_sine as _stepped
+    from .io import save_figure, write_csv
+    from .systems import IsolatorSetup, SAIModel, isolator_network
+
+    if fmin >= fmax:
+        raise click.BadParameter(f"--fmin ({fmin:g}) must be below --fmax ({fmax:g}).",
+                                 param_hint="'--fmin'")
+    if points < 2:
+        raise click.BadParameter(f"must be >= 2, got {points}.", param_hint="'--points'")
+    if stepped_points < 1:
+        raise click.BadParameter(f"must be >= 1, got {stepped_points}.",
+                                 param_hint="'--stepped-points'")
+    dev = "sai" if inertance > 0 or friction > 0 else "none"
+    if dev == "sai" and inertance == 0:
+        raise click.UsageError("a friction-only device needs --inertance > 0 for this model.")
+
+    def net_at(f):
+        sai = SAIModel(inertance=inertance or 1.0, friction=friction, model="ideal")
+        return isolator_network(IsolatorSetup(mass=mass, stiffness=stiffness, damping=damping,
+                                              amplitude=amplitude, frequency=f, device=dev,
+                                              sai=sai))
+
+    freq = np.geomspace(fmin, fmax, points)
+    H = frequency_response(net_at(1.0), freq, output="payload")
+    df = pd.DataFrame({"frequency_Hz": freq, "transmissibility": np.abs(H),
+                       "phase_deg": np.degrees(np.angle(H))})
+    if stepped_sine:
+        idx = np.unique(np.round(np.linspace(0, points - 1, min(stepped_points, points))).astype(int))
+        from rich.progress import Progress
+
+        with Progress(transient=True) as prog:
+            task = prog.add_task("stepped sine", total=idx.size)
+            Hs = _stepped(net_at, freq[idx], output="payload", input="base",
+                          progress=lambda k: prog.update(task, completed=k))
+        col = np.full(points, np.nan)
+        ph = np.full(points, np.nan)
+        col[idx] = np.abs(Hs)
+        ph[idx] = np.degrees(np.angle(Hs))
+        df["stepped_sine_transmissibility"] = col
+        df["stepped_sine_phase_deg"] = ph
+    write_csv(df, output)
+    if plot:
+        from .plotting import transmissibility_figure
+
+        fig, _ = transmissibility_figure(df)
+        save_figure(fig, plot, dpi=100)
+    k = int(np.argmax(df["transmissibility"]))
+    click.echo(f"wrote {output}: peak transmissibility {df['transmissibility'][k]:.3f} at "
+               f"{df['frequency_Hz'][k]:.3f} Hz")
+
+
 def _apply_params(sai, path, current):
     """Overlay a fit file's parameters on an SAIModel (for --params)."""
     from dataclasses import replace

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rig_loops", "force_time", "fit_overlay", "tracking_figure"]
+__all__ = ["rig_loops", "force_time", "fit_overlay", "tracking_figure",
+           "isolator_figure", "transmissibility_figure"]
 
 
 def _mpl():
@@ -152,5 +153,53 @@ def tracking_figure(track, *, axes=None):
     ax.set_xlabel("time [s]")
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig, np.asarray(axes)
+
+
+def isolator_figure(runs: dict, *, cycles: int = 3, axes=None):
+    """Payload acceleration (and device force) over the last cycles of several runs."""
+    plt = _mpl()
+    if axes is None:
+        fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    else:
+        fig = axes[0].figure
+    for label, r in runs.items():
+        t = r.time
+        m = t >= t[-1] - cycles / r.setup.frequency - 1e-12
+        axes[0].plot(t[m], r.payload_acceleration[m], lw=1.0,
+                     label=f"{label}: {r.steady_amplitude():.2f} m/s²")
+        axes[1].plot(t[m], r.device_force[m] / 1e3, lw=1.0, label=label)
+    axes[0].set_ylabel("payload acceleration [m/s²]")
+    axes[1].set_ylabel("device force [kN]")
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    return fig, np.asarray(axes)
+
+
+def transmissibility_figure(df, *, axes=None):
+    """Magnitude and phase of a transmissibility table (``inerter transmissibility``)."""
+    plt = _mpl()
+    if axes is None:
+        fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    else:
+        fig = axes[0].figure
+    f = df["frequency_Hz"]
+    axes[0].loglog(f, df["transmissibility"], lw=1.3, label="linear part")
+    axes[1].semilogx(f, df["phase_deg"], lw=1.3)
+    if "stepped_sine_transmissibility" in df:
+        m = df["stepped_sine_transmissibility"].notna()
+        axes[0].loglog(f[m], df["stepped_sine_transmissibility"][m], "o", ms=4,
+                       label="stepped sine (with friction)")
+        axes[1].semilogx(f[m], df["stepped_sine_phase_deg"][m], "o", ms=4)
+    axes[0].set_ylabel("|a_payload / a_base|")
+    axes[1].set_ylabel("phase [deg]")
+    axes[1].set_xlabel("frequency [Hz]")
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=8)
     fig.tight_layout()
     return fig, np.asarray(axes)

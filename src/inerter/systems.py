@@ -26,7 +26,8 @@ from .excitation import Sine
 from .network import GROUND, Network
 
 __all__ = ["MODELS", "SAIModel", "sai_network", "RigSetup", "RigResult", "rig_network", "run_rig",
-           "TrackSetup", "TrackResult", "track_network", "run_track"]
+           "TrackSetup", "TrackResult", "track_network", "run_track", "IsolatorSetup",
+           "IsolatorResult", "isolator_network", "run_isolator"]
 
 MODELS = ("nonlinear", "ideal")
 
@@ -430,3 +431,124 @@ def run_track(setup: TrackSetup | None = None, *, duration: float = 10.0, dt: fl
     )
     res = simulate(track_network(setup), duration=duration, dt=dt, controller=ctrl)
     return TrackResult(setup, res, ctrl.history)
+
+
+# ------------------------------------------------------------------ SDOF isolation
+DEVICES = ("none", "sai")
+
+
+@dataclass(frozen=True)
+class IsolatorSetup:
+    """The paper's single-degree-of-freedom isolator (eq. 10, Fig. 13).
+
+    A payload ``mass`` on a spring and a damper over a base driven by
+    ``amplitude·sin(2π·frequency·t)``, with (``device="sai"``) the SAI between base and
+    payload: its own inertance and friction at 0 A, or at a constant ``current``, or
+    under inertance tracking to ``target`` (with the compensator when asked).
+    """
+
+    mass: float = 557.0
+    stiffness: float = 22000.0
+    damping: float = 1500.0
+    amplitude: float = 0.05
+    frequency: float = 1.0
+    device: str = "sai"
+    sai: SAIModel = field(default_factory=lambda: SAIModel(friction=310.0, model="ideal"))
+    target: object = None  # controllers.Target for inertance tracking; None: passive
+    compensator: bool = False
+    f_max: float = 4000.0
+    compensator_max: float = 4000.0
+    sample_period: float = 1e-3
+
+    def __post_init__(self):
+        _pos("mass", self.mass, allow_zero=False)
+        _pos("stiffness", self.stiffness)
+        _pos("damping", self.damping)
+        _pos("amplitude", self.amplitude, allow_zero=False)
+        _pos("frequency", self.frequency, allow_zero=False)
+        if self.device not in DEVICES:
+            raise InerterValueError(f"`device` must be one of {DEVICES}, got {self.device!r}.")
+        if self.compensator and self.target is None:
+            raise InerterValueError("the compensator needs a target inertance (a controller).")
+
+
+def isolator_network(setup: IsolatorSetup) -> Network:
+    """Base (driven) – payload, with spring ``k``, damper ``c`` and the SAI ``sai.*``."""
+    net = Network()
+    net.add_node("base")
+    net.add_node("payload", mass=setup.mass)
+    if setup.stiffness > 0:
+        net.add_spring("k", "payload", "base", setup.stiffness)
+    if setup.damping > 0:
+        net.add_damper("c", "payload", "base", setup.damping)
+    if setup.device == "sai":
+        net.insert(sai_network(setup.sai), {"a": "payload", "b": "base"}, prefix="sai")
+        if setup.compensator:
+            net.add_force_element("compensator", "payload", "base", 0.0)
+    net.prescribe("base", Sine(amplitude=setup.amplitude, frequency=setup.frequency))
+    return net
+
+
+@dataclass(eq=False)
+class IsolatorResult:
+    setup: IsolatorSetup
+    result: SimulationResult
+    log: dict | None = None
+
+    @property
+    def time(self):
+        return self.result.time
+
+    @property
+    def payload_acceleration(self):
+        """Absolute payload acceleration [m/s²]."""
+        return self.result.node("payload")[2]
+
+    @property
+    def device_force(self):
+        """Force of the device (SAI and compensator) on the base [N]; 0 without one."""
+        total = np.zeros_like(self.time)
+        for el in self.result.system.network.elements.values():
+            if el.name.startswith("sai.") or el.name == "compensator":
+                if el.j == "base":
+                    total = total + self.result.forces[el.name]
+                if el.i == "base":
+                    total = total - self.result.forces[el.name]
+        return total
+
+    def steady_amplitude(self, cycles: int = 2) -> float:
+        """Peak |payload acceleration| over the last ``cycles`` periods [m/s²]."""
+        t = self.time
+        m = t >= t[-1] - cycles / self.setup.frequency - 1e-12
+        return float(np.max(np.abs(self.payload_acceleration[m])))
+
+    def to_frame(self):
+        import pandas as pd
+
+        xb = self.result.node("base")[0]
+        xp, vp, ap = self.result.node("payload")
+        return pd.DataFrame({
+            "time_s": self.time,
+            "base_displacement_m": xb,
+            "payload_displacement_m": xp,
+            "payload_velocity_m_s": vp,
+            "payload_acceleration_m_s2": ap,
+            "device_force_N": self.device_force,
+        })
+
+
+def run_isolator(setup: IsolatorSetup | None = None, *, duration: float = 20.0,
+                 dt: float = 1e-3) -> IsolatorResult:
+    """Simulate the SDOF isolator (see :class:`IsolatorSetup`)."""
+    from .controllers import InertanceTracking
+
+    setup = setup or IsolatorSetup()
+    ctrl = None
+    if setup.device == "sai" and setup.target is not None:
+        ctrl = InertanceTracking(
+            target=setup.target, inertance=setup.sai.inertance, friction=setup.sai.friction,
+            ends=("payload", "base"), mr_element="sai.friction",
+            compensator="compensator" if setup.compensator else None, f_max=setup.f_max,
+            compensator_max=setup.compensator_max, sample_period=setup.sample_period)
+    res = simulate(isolator_network(setup), duration=duration, dt=dt, controller=ctrl)
+    return IsolatorResult(setup, res, ctrl.history if ctrl else None)
