@@ -397,6 +397,72 @@ def transmissibility(mass, stiffness, damping, inertance, friction, fmin, fmax, 
                f"{df['frequency_Hz'][k]:.3f} Hz")
 
 
+@cli.command()
+@click.option("--storeys", type=int, default=5, show_default=True, help="Number of storeys.")
+@click.option("--mass", type=float, default=1.0e5, show_default=True, callback=_positive,
+              help="Floor mass [kg] (every floor).")
+@click.option("--stiffness", type=float, default=1.5e8, show_default=True, callback=_positive,
+              help="Storey stiffness [N/m] (every storey).")
+@click.option("--damping-ratio", type=float, default=0.05, show_default=True, callback=_nonneg,
+              help="Rayleigh damping ratio of the first two modes.")
+@click.option("--device", type=click.Choice(["none", "sai", "tid"]), default="sai",
+              show_default=True, help="SAI, tuned inerter damper, or none.")
+@click.option("--storey", type=int, default=1, show_default=True,
+              help="Storey of the device (1 = between ground and first floor).")
+@click.option("--inertance", type=float, default=2.0e4, show_default=True, callback=_positive,
+              help="Device inertance b [kg].")
+@click.option("--friction", type=float, default=2.0e4, show_default=True, callback=_nonneg,
+              help="SAI Coulomb bound f + F_MR [N].")
+@click.option("--tid-stiffness", type=float, default=1.0e7, show_default=True, callback=_positive,
+              help="TID spring [N/m] (in series with the inerter).")
+@click.option("--tid-damping", type=float, default=5.0e4, show_default=True, callback=_nonneg,
+              help="TID damper [N s/m].")
+@click.option("--record", type=click.Path(dir_okay=False), default=None,
+              help="Ground acceleration: two columns (time s, acceleration) or a PEER .AT2 file.")
+@click.option("--units", type=click.Choice(["m/s2", "g"]), default="m/s2", show_default=True,
+              help="Acceleration units of a two-column --record.")
+@click.option("--pga", type=float, default=3.0, show_default=True, callback=_positive,
+              help="Peak ground acceleration of the synthetic Kanai-Tajimi motion [m/s^2].")
+@click.option("--duration", type=float, default=20.0, show_default=True, callback=_positive,
+              help="Length of the synthetic motion [s].")
+@click.option("--seed", type=int, default=1, show_default=True, help="Seed of the synthetic motion.")
+@click.option("--output", type=click.Path(dir_okay=False), required=True,
+              help="JSON with peak and RMS drifts and floor accelerations, vs the bare frame.")
+@click.option("--timeseries", type=click.Path(dir_okay=False), default=None,
+              help="CSV of drifts and absolute floor accelerations.")
+def structure(storeys, mass, stiffness, damping_ratio, device, storey, inertance, friction,
+              tid_stiffness, tid_damping, record, units, pga, duration, seed, output, timeseries):
+    """A shear frame with an SAI or a tuned inerter damper under ground motion."""
+    import json
+
+    from .io import write_csv, write_text
+    from .structures import ShearFrame, kanai_tajimi, read_ground_motion, run_frame
+    from .systems import SAIModel
+
+    if storeys < 1:
+        raise click.BadParameter(f"must be >= 1, got {storeys}.", param_hint="'--storeys'")
+    motion = read_ground_motion(record, units=units) if record else kanai_tajimi(
+        duration=duration, pga=pga, seed=seed)
+    kw = dict(masses=(mass,) * storeys, stiffnesses=(stiffness,) * storeys,
+              damping_ratio=damping_ratio, device_storey=storey)
+    frame = ShearFrame(device=device, sai=SAIModel(inertance=inertance, friction=friction,
+                                                   model="ideal"),
+                       tid=(inertance, tid_stiffness, tid_damping), **kw)
+    bare = run_frame(ShearFrame(device="none", **kw), motion)
+    res = run_frame(frame, motion)
+    sb, sd = bare.summary(), res.summary()
+    out = {"device": device, "storey": storey, "ground_motion": motion.name,
+           "pga_m_s2": motion.pga, "controlled": sd, "uncontrolled": sb,
+           "ratio": {k: [a / b if b else None for a, b in zip(sd[k], sb[k])] for k in sd}}
+    write_text(json.dumps(out, indent=2), output)
+    if timeseries:
+        write_csv(res.to_frame(), timeseries)
+    click.echo(f"wrote {output}: peak drift storey {storey} "
+               f"{sd['peak_drift_m'][storey - 1] * 1e3:.2f} mm vs {sb['peak_drift_m'][storey - 1] * 1e3:.2f} mm "
+               f"uncontrolled; peak roof acceleration {sd['peak_floor_acceleration_m_s2'][-1]:.2f} vs "
+               f"{sb['peak_floor_acceleration_m_s2'][-1]:.2f} m/s^2")
+
+
 def _apply_params(sai, path, current):
     """Overlay a fit file's parameters on an SAIModel (for --params)."""
     from dataclasses import replace

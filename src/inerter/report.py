@@ -239,6 +239,7 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
     lines.append("![Fig. 8](fig8.png)")
     lines.append("")
     lines += _tracking_section(out, device, progress)
+    lines += _isolation_section(out, device, progress)
     lines += _identification_section(out, device, progress)
     path = write_text("\n".join(lines), out / "report.md")
     return path
@@ -344,6 +345,69 @@ def _tracking_section(out: Path, device: SAIDevice, progress) -> list:
         "![Fig. 9, 0 N](fig9-0N.png)", "", "![Fig. 9, 50 N](fig9-50N.png)", "",
         "![Fig. 12](fig12.png)", "",
     ]
+    return lines
+
+
+def _isolation_section(out: Path, device: SAIDevice, progress) -> list:
+    """Fig. 14: the SDOF isolator at resonance, conventional vs SAI."""
+    import matplotlib.pyplot as plt
+
+    from .analysis import frequency_response
+    from .controllers import Target
+    from .plotting import isolator_figure
+    from .systems import IsolatorSetup, isolator_network, run_isolator
+
+    runs = {"conventional": run_isolator(IsolatorSetup(device="none"))}
+    for f in (310.0, 110.0, 10.0):
+        runs[f"SAI, f = {f:g} N"] = run_isolator(IsolatorSetup(
+            sai=SAIModel(inertance=device.inertance, friction=f, model="ideal")))
+    runs["SAI + compensator"] = run_isolator(IsolatorSetup(
+        sai=SAIModel(inertance=device.inertance, friction=310.0, model="ideal"),
+        target=Target(device.inertance), compensator=True))
+    fig, _ = isolator_figure(runs)
+    fig.suptitle("Fig. 14: payload acceleration, 50 mm at 1.0 Hz (resonance)", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, out / "fig14.png", dpi=90)
+    plt.close(fig)
+    if progress:
+        progress("  Fig. 14: isolation")
+    amp = {k: r.steady_amplitude() for k, r in runs.items()}
+    conv = amp["conventional"]
+    lin = {b: abs(frequency_response(isolator_network(IsolatorSetup(
+        device="none" if b == 0 else "sai", sai=SAIModel(inertance=b or 1.0, friction=0.0,
+                                                       model="ideal"))), [1.0],
+        output="payload")[0]) * 0.05 * (2 * math.pi) ** 2 for b in (0.0, device.inertance)}
+    lines = [
+        "## Isolation: the SDOF case (eq. 10, Figs. 13–14)",
+        "",
+        "m = 557 kg, k = 22 kN/m, c = 1500 N·s/m (1.0 Hz natural frequency), base 50 mm at "
+        "1.0 Hz.  The SAI (600 kg, ideal model) at 0 A with its inherent friction; with the "
+        "compensator it tracks b* = 600 kg, cancelling the friction.",
+        "",
+        "| system | payload acceleration amplitude [m/s²] | conventional / this |",
+        "|---|---|---|",
+    ]
+    for k, a in amp.items():
+        lines.append(f"| {k} | {a:.3f} | {conv / a:.2f} |")
+    fr = [amp[f"SAI, f = {f:g} N"] for f in (310.0, 110.0, 10.0)]
+    claims = [
+        ("With the SAI the acceleration amplitude is over 4 times smaller than conventional",
+         f"{conv / fr[0]:.2f}× (310 N), {conv / fr[1]:.2f}× (110 N), {conv / fr[2]:.2f}× (10 N)",
+         conv / fr[0] > 4.0),
+        ("More friction, worse (more fluctuating) acceleration",
+         " > ".join(f"{a:.3f}" for a in fr) + " m/s²", fr[0] > fr[1] > fr[2]),
+        ("10 N of friction is about as good as the compensator",
+         f"{fr[2]:.3f} vs {amp['SAI + compensator']:.3f} m/s²",
+         abs(fr[2] - amp["SAI + compensator"]) < 0.05 * amp["SAI + compensator"]),
+        ("Linear check: closed-form transmissibility (no friction)",
+         f"conventional {lin[0.0]:.3f} m/s² (simulated {conv:.3f}); with b = 600 kg "
+         f"{lin[device.inertance]:.3f} m/s² (compensated {amp['SAI + compensator']:.3f})",
+         abs(lin[0.0] - conv) < 1e-3 * conv),
+    ]
+    lines += ["", "| statement | reproduced numbers | verdict |", "|---|---|---|"]
+    for text, numbers, ok in claims:
+        lines.append(f"| {text} | {numbers} | {_verdict(ok)} |")
+    lines += ["", "![Fig. 14](fig14.png)", ""]
     return lines
 
 

@@ -1,0 +1,289 @@
+"""Shear-frame buildings under ground motion, with an SAI or a tuned inerter damper.
+
+The frame is written in coordinates relative to the ground, ``u = x − x_g``: every
+floor mass then carries the effective force ``−m_i·a_g(t)`` and the ground is fixed.
+Inerters need no correction (they see relative accelerations, which the change of
+frame leaves alone).  Absolute floor accelerations are ``ü_i + a_g``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ._errors import InerterValueError
+from .engine.core import SimulationResult, simulate
+from .excitation import Recorded
+from .network import GROUND, Network
+from .systems import SAIModel, sai_network
+
+__all__ = ["ShearFrame", "GroundMotion", "read_ground_motion", "kanai_tajimi",
+           "frame_network", "FrameResult", "run_frame"]
+
+
+@dataclass(frozen=True)
+class GroundMotion:
+    """A ground acceleration record [m/s²] at ``time`` [s]."""
+
+    time: np.ndarray = field(repr=False)
+    acceleration: np.ndarray = field(repr=False)
+    name: str = "ground motion"
+
+    def __post_init__(self):
+        t = np.asarray(self.time, dtype=float)
+        a = np.asarray(self.acceleration, dtype=float)
+        if t.size != a.size or t.size < 4:
+            raise InerterValueError(f"{self.name}: need >= 4 samples of time and acceleration.")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(a))):
+            raise InerterValueError(f"{self.name}: non-finite values.")
+        if np.any(np.diff(t) <= 0):
+            raise InerterValueError(f"{self.name}: time must be strictly increasing.")
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "acceleration", a)
+
+    @property
+    def pga(self) -> float:
+        return float(np.max(np.abs(self.acceleration)))
+
+    @property
+    def duration(self) -> float:
+        return float(self.time[-1] - self.time[0])
+
+
+def read_ground_motion(path, *, units: str = "m/s2") -> GroundMotion:
+    """Read a ground acceleration record.
+
+    Two formats: a two-column text/CSV file (time [s], acceleration; a header line and
+    ``#`` comments allowed), or a PEER NGA ``.AT2`` file (four header lines, the fourth
+    with ``NPTS`` and ``DT``, then accelerations in g).  ``units`` of the two-column
+    form: ``"m/s2"`` or ``"g"``.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise InerterValueError(f"{p}: no such file.")
+    text = p.read_text(errors="replace")
+    lines = text.splitlines()
+    if not any(ln.strip() for ln in lines):
+        raise InerterValueError(f"{p}: is empty.")
+    g = 9.80665
+    if p.suffix.upper() == ".AT2" or (len(lines) > 3 and "NPTS" in lines[3].upper()):
+        import re
+
+        hdr = lines[3].upper()
+        m_n = re.search(r"NPTS\s*=\s*(\d+)", hdr)
+        m_dt = re.search(r"DT\s*=\s*([0-9.Ee+-]+)", hdr)
+        if not (m_n and m_dt):
+            raise InerterValueError(f"{p}: line 4: expected 'NPTS= n, DT= dt' (PEER AT2 header).")
+        try:
+            vals = np.array([float(v) for ln in lines[4:] for v in ln.split()])
+        except ValueError:
+            raise InerterValueError(f"{p}: non-numeric value in the acceleration data.") from None
+        n, dt = int(m_n.group(1)), float(m_dt.group(1))
+        if vals.size < n:
+            raise InerterValueError(f"{p}: header says {n} points, found {vals.size}.")
+        return GroundMotion(np.arange(n) * dt, vals[:n] * g, p.name)
+    rows = []
+    for k, ln in enumerate(lines, 1):
+        s = ln.strip()
+        if not s or s.startswith("#"):
+            continue
+        parts = s.replace(",", " ").replace(";", " ").split()
+        try:
+            vals = [float(v) for v in parts]
+        except ValueError:
+            if not rows:
+                continue  # a header line
+            raise InerterValueError(f"{p}: line {k}: {s!r} is not two numbers.") from None
+        if len(vals) < 2:
+            raise InerterValueError(f"{p}: line {k}: expected time and acceleration.")
+        rows.append(vals[:2])
+    if len(rows) < 4:
+        raise InerterValueError(f"{p}: has {len(rows)} samples; at least 4 are needed.")
+    arr = np.array(rows)
+    scale = g if units == "g" else 1.0
+    try:
+        return GroundMotion(arr[:, 0], arr[:, 1] * scale, p.name)
+    except InerterValueError as exc:
+        raise InerterValueError(f"{p}: {str(exc).split(': ', 1)[-1]}") from None
+
+
+def kanai_tajimi(*, duration: float = 20.0, dt: float = 0.01, pga: float = 3.0,
+                 omega_g: float = 15.6, zeta_g: float = 0.6, seed: int = 0,
+                 rise: float = 2.0, decay_start: float | None = None,
+                 n_components: int = 400) -> GroundMotion:
+    """A synthetic ground acceleration with the Kanai–Tajimi spectrum
+    ``S(ω) ∝ (ω_g⁴ + 4ζ_g²ω_g²ω²) / ((ω_g² − ω²)² + 4ζ_g²ω_g²ω²)`` (spectral
+    representation, random phases from ``seed``), shaped by a smooth envelope (rise,
+    plateau, exponential decay) and scaled to the peak ground acceleration ``pga``
+    [m/s²].  Defaults: firm soil (ω_g = 15.6 rad/s, ζ_g = 0.6)."""
+    if not (duration > 0 and dt > 0 and pga > 0 and omega_g > 0 and zeta_g > 0):
+        raise InerterValueError("kanai_tajimi: duration, dt, pga, omega_g, zeta_g must be > 0.")
+    rng = np.random.default_rng(seed)
+    t = np.arange(0, duration + 0.5 * dt, dt)
+    w = np.linspace(0.1, 60.0, n_components)
+    dw = w[1] - w[0]
+    S = (omega_g**4 + 4 * zeta_g**2 * omega_g**2 * w**2) / (
+        (omega_g**2 - w**2) ** 2 + 4 * zeta_g**2 * omega_g**2 * w**2)
+    amp = np.sqrt(2 * S * dw)
+    ph = rng.uniform(0, 2 * np.pi, n_components)
+    a = (amp[None, :] * np.cos(np.outer(t, w) + ph[None, :])).sum(axis=1)
+    d0 = decay_start if decay_start is not None else 0.6 * duration
+    env = np.where(t < rise, (t / rise) ** 2, 1.0) * np.where(t > d0, np.exp(-0.5 * (t - d0)), 1.0)
+    a = a * env
+    a *= pga / np.max(np.abs(a))
+    return GroundMotion(t, a, f"Kanai-Tajimi (seed {seed})")
+
+
+@dataclass(frozen=True)
+class ShearFrame:
+    """An N-storey shear frame.
+
+    Parameters
+    ----------
+    masses, stiffnesses : sequence of float
+        Floor masses [kg] (bottom first) and storey stiffnesses [N/m].
+    damping_ratio : float
+        Rayleigh damping with this ratio in the first two modes.
+    device : {"none", "sai", "tid"}
+        At ``device_storey`` (1 = between ground and floor 1).
+    sai : SAIModel
+        For ``device="sai"``.
+    tid : (b, k, c)
+        Tuned inerter damper: inerter b [kg] in series with a spring k ∥ damper c.
+    """
+
+    masses: tuple = (1.0e5,) * 5
+    stiffnesses: tuple = (1.5e8,) * 5
+    damping_ratio: float = 0.05
+    device: str = "none"
+    device_storey: int = 1
+    sai: SAIModel = field(default_factory=lambda: SAIModel(inertance=2.0e4, friction=2.0e4,
+                                                           model="ideal"))
+    tid: tuple = (2.0e4, 1.0e7, 5.0e4)
+
+    def __post_init__(self):
+        m = tuple(float(v) for v in self.masses)
+        k = tuple(float(v) for v in self.stiffnesses)
+        if len(m) == 0 or len(m) != len(k):
+            raise InerterValueError("`masses` and `stiffnesses` must be non-empty and equally long.")
+        if any(not (v > 0 and math.isfinite(v)) for v in m + k):
+            raise InerterValueError("floor masses and storey stiffnesses must be positive.")
+        object.__setattr__(self, "masses", m)
+        object.__setattr__(self, "stiffnesses", k)
+        if not 0 <= self.damping_ratio < 1:
+            raise InerterValueError(f"`damping_ratio` must be in [0, 1), got {self.damping_ratio!r}.")
+        if self.device not in ("none", "sai", "tid"):
+            raise InerterValueError(f"`device` must be none, sai or tid, got {self.device!r}.")
+        if not 1 <= self.device_storey <= len(m):
+            raise InerterValueError(f"`device_storey` must be in 1..{len(m)}, got {self.device_storey!r}.")
+
+    @property
+    def n(self) -> int:
+        return len(self.masses)
+
+    def matrices(self):
+        """Mass, stiffness and Rayleigh damping matrices of the bare frame."""
+        n = self.n
+        M = np.diag(self.masses)
+        K = np.zeros((n, n))
+        for i, k in enumerate(self.stiffnesses):
+            K[i, i] += k
+            if i > 0:
+                K[i - 1, i - 1] += k
+                K[i - 1, i] -= k
+                K[i, i - 1] -= k
+        w = np.sqrt(np.sort(np.real(np.linalg.eigvals(np.linalg.solve(M, K)))))
+        z = self.damping_ratio
+        if n == 1:
+            a0, a1 = 2 * z * w[0], 0.0
+        else:
+            a0, a1 = 2 * z * w[0] * w[1] / (w[0] + w[1]), 2 * z / (w[0] + w[1])
+        return M, a0 * M + a1 * K, K, (a0, a1)
+
+
+def _floor(i):
+    return GROUND if i == 0 else f"f{i}"
+
+
+def frame_network(frame: ShearFrame, motion: GroundMotion) -> Network:
+    """The frame (relative coordinates) with its device and the effective forces."""
+    M, C, K, _ = frame.matrices()
+    net = Network()
+    for i in range(1, frame.n + 1):
+        net.add_node(_floor(i), mass=frame.masses[i - 1])
+    for i in range(1, frame.n + 1):
+        net.add_spring(f"k{i}", _floor(i), _floor(i - 1), frame.stiffnesses[i - 1])
+    # Rayleigh damping as dampers: a1*K along the storeys, a0*M to the ground
+    _, _, _, (a0, a1) = frame.matrices()
+    for i in range(1, frame.n + 1):
+        if a1 > 0:
+            net.add_damper(f"c{i}", _floor(i), _floor(i - 1), a1 * frame.stiffnesses[i - 1])
+        if a0 > 0:
+            net.add_damper(f"cm{i}", _floor(i), GROUND, a0 * frame.masses[i - 1])
+    s = frame.device_storey
+    if frame.device == "sai":
+        net.insert(sai_network(frame.sai), {"a": _floor(s), "b": _floor(s - 1)}, prefix="sai")
+    elif frame.device == "tid":
+        b, kd, cd = frame.tid
+        net.add_node("tid.m")
+        net.add_inerter("tid.b", _floor(s), "tid.m", b)
+        net.add_spring("tid.k", "tid.m", _floor(s - 1), kd)
+        net.add_damper("tid.c", "tid.m", _floor(s - 1), cd)
+    for i in range(1, frame.n + 1):
+        net.apply_force(_floor(i), Recorded(motion.time, -frame.masses[i - 1] * motion.acceleration))
+    return net
+
+
+@dataclass(eq=False)
+class FrameResult:
+    frame: ShearFrame
+    motion: GroundMotion
+    result: SimulationResult
+
+    @property
+    def time(self):
+        return self.result.time
+
+    def drifts(self) -> np.ndarray:
+        """Inter-storey drifts (time × storey) [m]."""
+        u = np.column_stack([self.result.node(_floor(i))[0] for i in range(self.frame.n + 1)])
+        return np.diff(u, axis=1)
+
+    def floor_accelerations(self) -> np.ndarray:
+        """Absolute floor accelerations (time × floor) [m/s²]."""
+        ag = np.interp(self.time, self.motion.time, self.motion.acceleration)
+        return np.column_stack([self.result.node(_floor(i))[2] + ag for i in range(1, self.frame.n + 1)])
+
+    def summary(self) -> dict:
+        d = self.drifts()
+        a = self.floor_accelerations()
+        return {
+            "peak_drift_m": np.max(np.abs(d), axis=0).tolist(),
+            "rms_drift_m": np.sqrt(np.mean(d**2, axis=0)).tolist(),
+            "peak_floor_acceleration_m_s2": np.max(np.abs(a), axis=0).tolist(),
+            "rms_floor_acceleration_m_s2": np.sqrt(np.mean(a**2, axis=0)).tolist(),
+        }
+
+    def to_frame(self):
+        import pandas as pd
+
+        data = {"time_s": self.time,
+                "ground_acceleration_m_s2": np.interp(self.time, self.motion.time, self.motion.acceleration)}
+        d = self.drifts()
+        a = self.floor_accelerations()
+        for i in range(self.frame.n):
+            data[f"drift_{i + 1}_m"] = d[:, i]
+        for i in range(self.frame.n):
+            data[f"floor_{i + 1}_acceleration_m_s2"] = a[:, i]
+        return pd.DataFrame(data)
+
+
+def run_frame(frame: ShearFrame, motion: GroundMotion, *, duration: float | None = None,
+              dt: float = 1e-3) -> FrameResult:
+    """Simulate the frame under the ground motion (from rest, relative coordinates)."""
+    dur = duration if duration is not None else math.floor(motion.duration / dt) * dt
+    t0 = float(motion.time[0])
+    res = simulate(frame_network(frame, motion), duration=round(dur, 9), dt=dt, t0=t0)
+    return FrameResult(frame, motion, res)

@@ -1,0 +1,236 @@
+"""Isolation (eq. 10), frequency-domain tools and shear frames against oracles."""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.integrate import solve_ivp
+
+from inerter import InerterValueError, SAIModel
+from inerter.analysis import frequency_response, harmonic_amplitude, stepped_sine, transfer_function
+from inerter.excitation import Recorded
+from inerter.structures import GroundMotion, ShearFrame, kanai_tajimi, read_ground_motion, run_frame
+from inerter.systems import IsolatorSetup, isolator_network, run_isolator
+
+M, K, C = 557.0, 22000.0, 1500.0
+
+
+def closed_form_T(f, b):
+    s = 2j * np.pi * np.asarray(f)
+    return (b * s**2 + C * s + K) / ((M + b) * s**2 + C * s + K)
+
+
+@pytest.mark.parametrize("b", [0.0, 600.0, 2500.0])
+def test_linear_sdof_frequency_domain_matches_closed_form(b):
+    setup = IsolatorSetup(device="none" if b == 0 else "sai",
+                          sai=SAIModel(inertance=b or 1.0, friction=0.0, model="ideal"))
+    net = isolator_network(setup)
+    f = np.geomspace(0.05, 50, 200)
+    H = frequency_response(net, f, output="payload")
+    np.testing.assert_allclose(H, closed_form_T(f, b), rtol=1e-12)
+    tf = transfer_function(net, output="payload")
+    Htf = np.array([complex(tf(2j * np.pi * fi)) for fi in f])
+    np.testing.assert_allclose(Htf, closed_form_T(f, b), rtol=1e-9)
+
+
+@pytest.mark.parametrize("b,f", [(0.0, 1.0), (600.0, 1.0), (600.0, 2.7)])
+def test_linear_sdof_time_domain_steady_amplitude(b, f):
+    setup = IsolatorSetup(device="none" if b == 0 else "sai", frequency=f,
+                          sai=SAIModel(inertance=b or 1.0, friction=0.0, model="ideal"))
+    r = run_isolator(setup, duration=30.0)
+    t = r.time
+    m = t >= 30.0 - 4.0 / f + 1e-9
+    A = harmonic_amplitude(t[m], r.payload_acceleration[m], f)
+    Ab = harmonic_amplitude(t[m], r.result.node("base")[2][m], f)
+    # the transient has decayed to e^(-zeta w 26 s) < 1e-9 of the response
+    np.testing.assert_allclose(A / Ab, closed_form_T(f, b), rtol=1e-8)
+
+
+def test_conventional_sdof_against_chopra():
+    """Chopra, Dynamics of Structures, eq. 3.6.5: TR = sqrt(1+(2ζr)²)/sqrt((1−r²)²+(2ζr)²)."""
+    wn = math.sqrt(K / M)
+    zeta = C / (2 * math.sqrt(K * M))
+    for f in (0.3, 1.0, 2.0, 5.0):
+        r = 2 * math.pi * f / wn
+        TR = math.sqrt(1 + (2 * zeta * r) ** 2) / math.sqrt((1 - r * r) ** 2 + (2 * zeta * r) ** 2)
+        res = run_isolator(IsolatorSetup(device="none", frequency=f), duration=30.0)
+        amp = res.steady_amplitude(4)
+        base = 0.05 * (2 * math.pi * f) ** 2
+        assert abs(amp / base - TR) < 2e-4 * TR
+        # phase of the displacement response, Chopra eq. 3.2.13 (relative to the base)
+        H = frequency_response(isolator_network(IsolatorSetup(device="none")), [f], output="payload")[0]
+        assert abs(abs(H) - TR) < 1e-12
+
+
+def _sdof_friction_reference(b, fr, f, t_end, t_eval):
+    """Independent event-driven solution of (m+b) x'' + c(x'−xb') + k(x−xb) + fr·sgn(x'−xb') = b xb''."""
+    w = 2 * math.pi * f
+    A = 0.05
+    xb = lambda t: A * math.sin(w * t)
+    vb = lambda t: A * w * math.cos(w * t)
+    ab = lambda t: -A * w * w * math.sin(w * t)
+
+    def rhs(t, y, s):
+        x, v = y
+        return [v, (b * ab(t) - C * (v - vb(t)) - K * (x - xb(t)) - s * fr) / (M + b)]
+
+    def stick_force(t, x):  # friction force that keeps v = vb: (m+b) ab = b ab - k(x-xb) - phi
+        return b * ab(t) - K * (x - xb(t)) - (M + b) * ab(t)
+
+    t, y, s = 0.0, np.array([0.0, 0.0]), 0
+    ts, xs = [], []
+    rel = -vb(0.0)
+    s = 1 if rel > 0 else -1
+    n_ev = 0
+    while t < t_end - 1e-12:
+        if s != 0:
+            ev = lambda tt, yy, s=s: yy[1] - vb(tt)
+            ev.terminal, ev.direction = True, -s
+            sol = solve_ivp(rhs, (t, t_end), y, args=(s,), events=ev, rtol=1e-12, atol=1e-14,
+                            dense_output=True, method="DOP853")
+        else:
+            off = y[0] - xb(t)
+
+            def ev(tt, yy):
+                return fr - abs(stick_force(tt, xb(tt) + off))
+            ev.terminal, ev.direction = True, -1
+            sol = solve_ivp(lambda tt, yy: [vb(tt), ab(tt)], (t, t_end), y, events=ev,
+                            rtol=1e-12, atol=1e-14, dense_output=True, method="DOP853")
+        seg = (t_eval >= t - 1e-12) & (t_eval <= sol.t[-1] + 1e-12)
+        ts.append(t_eval[seg])
+        xs.append(sol.sol(t_eval[seg])[0])
+        t_eval = t_eval[~seg]
+        t, y = sol.t[-1], sol.y[:, -1].copy()
+        if sol.status == 1:
+            n_ev += 1
+            if s != 0:
+                y[1] = vb(t)
+                phi = stick_force(t, y[0])
+                s = 0 if abs(phi) < fr else -s
+            else:
+                s = 1 if stick_force(t, y[0]) > 0 else -1
+                # the payload is pushed past the base: relative velocity gets sign of phi
+                s = -s if False else s
+    return np.concatenate(ts), np.concatenate(xs), n_ev
+
+
+@pytest.mark.parametrize("fr", [110.0, 310.0, 3000.0])
+def test_sdof_with_friction_matches_independent_event_driven_solution(fr):
+    b = 600.0
+    res = run_isolator(IsolatorSetup(sai=SAIModel(inertance=b, friction=fr, model="ideal")),
+                       duration=8.0)
+    t_ref, x_ref, n_ev = _sdof_friction_reference(b, fr, 1.0, 8.0, res.time.copy())
+    x = res.result.node("payload")[0]
+    assert np.max(np.abs(x - x_ref)) < 1e-7 * np.max(np.abs(x_ref))
+    assert res.result.n_events == n_ev
+
+
+def test_shear_frame_against_modal_superposition():
+    frame = ShearFrame(masses=(2e5, 1.5e5, 1e5), stiffnesses=(3e8, 2e8, 1e8), damping_ratio=0.04)
+    wg = 2 * math.pi * 1.7
+    t = np.arange(0, 10.0001, 0.001)
+    ag = 2.0 * np.sin(wg * t)
+    res = run_frame(frame, GroundMotion(t, ag), duration=10.0)
+    Mm, Cm, Km, _ = frame.matrices()
+    w2, Phi = np.linalg.eig(np.linalg.solve(Mm, Km))
+    u = np.zeros((t.size, 3))
+    for k in range(3):
+        phi = Phi[:, k]
+        mk = phi @ Mm @ phi
+        ck = phi @ Cm @ phi
+        kk = phi @ Km @ phi
+        gam = phi @ Mm @ np.ones(3) / mk
+        wn = math.sqrt(kk / mk)
+        z = ck / (2 * mk * wn)
+        wd = wn * math.sqrt(1 - z * z)
+        # q'' + 2 z wn q' + wn^2 q = -gam * 2 sin(wg t), from rest: exact
+        F = -gam * 2.0
+        Zc = F / complex(wn**2 - wg**2, 2 * z * wn * wg)  # particular: Im(Zc e^{i wg t})
+        qp = np.imag(Zc * np.exp(1j * wg * t))
+        q0, v0 = np.imag(Zc), np.real(Zc) * wg
+        C1 = -q0
+        C2 = (-v0 + z * wn * C1) / wd
+        q = qp + np.exp(-z * wn * t) * (C1 * np.cos(wd * t) + C2 * np.sin(wd * t))
+        u += np.outer(q, phi)
+    x = np.column_stack([res.result.node(f"f{i}")[0] for i in (1, 2, 3)])
+    assert np.max(np.abs(x - u)) < 1e-3 * np.max(np.abs(u))  # the record is a spline of samples
+    d = res.drifts()
+    np.testing.assert_allclose(d[:, 0], x[:, 0])
+
+
+def test_frame_with_devices_runs_and_reports():
+    gm = kanai_tajimi(duration=8.0, seed=3, pga=2.0)
+    assert abs(gm.pga - 2.0) < 1e-12
+    for dev in ("sai", "tid"):
+        r = run_frame(ShearFrame(device=dev, device_storey=2), gm)
+        s = r.summary()
+        assert len(s["peak_drift_m"]) == 5 and all(v > 0 for v in s["peak_drift_m"])
+        assert abs(r.result.energy["balance_J"]).max() < 1e-6 * r.result.energy["input_J"].max()
+
+
+def test_ground_motion_files(tmp_path):
+    p = tmp_path / "rec.txt"
+    p.write_text("time acc\n" + "\n".join(f"{0.01 * k} {math.sin(k / 10)}" for k in range(100)))
+    gm = read_ground_motion(p)
+    assert gm.time.size == 100
+    at2 = tmp_path / "X.AT2"
+    vals = " ".join(f"{0.1 * math.sin(k / 5):.6f}" for k in range(50))
+    at2.write_text("PEER NGA\nsome event\nACCELERATION TIME SERIES IN UNITS OF G\nNPTS=   50, DT=  .0100 SEC\n" + vals)
+    gm2 = read_ground_motion(at2)
+    assert gm2.time.size == 50 and abs(gm2.pga - 0.1 * 9.80665 * max(abs(math.sin(k / 5)) for k in range(50))) < 1e-5
+    (tmp_path / "empty.txt").write_text("")
+    with pytest.raises(InerterValueError, match="empty"):
+        read_ground_motion(tmp_path / "empty.txt")
+
+
+def run_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "inerter.cli", *args], capture_output=True,
+                          text=True, timeout=600, cwd=cwd)
+
+
+def test_isolate_and_transmissibility_cli(tmp_path):
+    p = run_cli("isolate", "--mass", "557", "--stiffness", "22000", "--damping", "1500",
+                "--amplitude", "0.05", "--frequency", "1.0", "--device", "sai", "--inertance",
+                "600", "--friction", "310", "--duration", "5", "--output", str(tmp_path / "s.csv"),
+                "--plot", str(tmp_path / "s.png"))
+    assert p.returncode == 0, p.stderr
+    df = pd.read_csv(tmp_path / "s.csv")
+    for col in ("time_s", "base_displacement_m", "payload_displacement_m",
+                "payload_acceleration_m_s2", "device_force_N"):
+        assert col in df.columns
+    p = run_cli("transmissibility", "--mass", "557", "--stiffness", "22000", "--damping", "1500",
+                "--inertance", "600", "--fmin", "0.1", "--fmax", "20", "--points", "50",
+                "--output", str(tmp_path / "t.csv"))
+    assert p.returncode == 0, p.stderr
+    t = pd.read_csv(tmp_path / "t.csv")
+    assert list(t.columns[:3]) == ["frequency_Hz", "transmissibility", "phase_deg"]
+    np.testing.assert_allclose(t["transmissibility"], np.abs(closed_form_T(t["frequency_Hz"], 600)),
+                               rtol=1e-6)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["isolate", "--mass", "-5", "--output", "x.csv"], "--mass"),
+    (["transmissibility", "--fmin", "5", "--fmax", "1", "--output", "x.csv"], "--fmin"),
+    (["isolate", "--compensator", "--output", "x.csv"], "--compensator"),
+    (["structure", "--record", "empty.txt", "--output", "x.json"], "empty.txt"),
+    (["structure", "--storey", "9", "--output", "x.json"], "device_storey"),
+])
+def test_isolation_bad_input(tmp_path, args, needle):
+    (tmp_path / "empty.txt").write_text("")
+    p = run_cli(*args, cwd=tmp_path)
+    assert p.returncode == 2, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and needle in p.stderr
+    assert "Traceback" not in p.stderr
+
+
+def test_stepped_sine_equals_linear_without_friction():
+    def net_at(f):
+        return isolator_network(IsolatorSetup(frequency=f, sai=SAIModel(inertance=600.0,
+                                                                        friction=0.0, model="ideal")))
+    f = np.array([0.5, 1.0, 3.0])
+    Hs = stepped_sine(net_at, f, output="payload", input="base", min_settle=15.0)
+    np.testing.assert_allclose(Hs, closed_form_T(f, 600.0), rtol=1e-5)
