@@ -19,7 +19,8 @@ import numpy as np
 from ._errors import InerterValueError
 from .device import SAIDevice
 
-__all__ = ["Target", "CoilDrive", "InertanceTracking"]
+__all__ = ["Target", "CoilDrive", "SemiActive", "InertanceTracking", "Skyhook", "Groundhook",
+           "Hybrid", "ClippedOptimal"]
 
 
 @dataclass(frozen=True)
@@ -83,65 +84,72 @@ class CoilDrive:
         return float(self.device.field_force(mid)), cmd, mid
 
 
-@dataclass
-class InertanceTracking:
-    """Make the device act as an inerter of inertance b*(t) by setting its MR force.
+def _sign(v: float) -> float:
+    return 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
 
-    The wanted device force is ``F* = b*·Δa``.  The SAI alone gives
-    ``b·Δa + (f + u)·sgn(Δv)`` with the MR force magnitude ``u ∈ [0, F_max]``, so
-    ``u = clip((F* − b·Δa)·sgn(Δv) − f, 0, F_max)``: reachable only where the wanted
-    extra force opposes the relative velocity.  With a compensator (a force element in
-    parallel, bound ``compensator_max``), the compensator supplies what remains,
-    ``F_com = b·Δa + (f + u)·sgn(Δv) − F*`` (paper eq. 9, clipped to its bound), so the
-    sum follows F* continuously.
+
+def _new_history():
+    return {k: [] for k in ("time_s", "target_inertance_kg", "desired_force_N", "mr_need_N",
+                            "mr_command_N", "mr_force_N", "compensator_force_N",
+                            "current_command_A", "current_A")}
+
+
+@dataclass
+class SemiActive:
+    """Base of the semi-active laws: a desired force through the dissipative constraint.
+
+    A law says which tension ``T_d`` the device's Coulomb element should carry
+    (:meth:`desired_force`).  The element already gives the inherent friction ``f`` in
+    the direction of the relative velocity ``Δv`` of ``ends``; the MR part can add
+    ``u ∈ [0, F_max]`` in that same direction only.  So ``u = clip(T_d·sgn(Δv) − f, 0,
+    F_max)``: where the law asks for a force along the motion (active), ``u = 0``.
+    Through a coil (``drive``), ``u`` becomes a current command that the current follows
+    with the coil's lag.
 
     Parameters
     ----------
-    target : callable
-        b*(t) [kg], e.g. a :class:`Target`.
-    inertance, friction : float
-        The device's own b [kg] and inherent friction f [N] (known to the controller).
+    friction : float
+        Inherent friction f of the element [N].
     ends : (str, str)
-        Nodes of the device's two ends (Δ = first − second).
+        The device's end nodes, in the element's orientation (Δ = first − second).
     mr_element : str
-        The friction element whose bound is f + u.
-    compensator : str or None
-        The compensator's force element, if any.
-    f_max, compensator_max : float
-        Bounds of the MR force and of the compensator force [N].
-    drive : CoilDrive or None
-        Through a coil (current command and lag) instead of setting the force directly.
+        The friction element whose bound is set to ``f + u``.
+    f_max : float
+        Bound of the MR force [N].
+    drive : CoilDrive, optional
     sample_period : float
-        [s], default 1 ms.
+        [s].
     """
 
-    target: Callable
-    inertance: float
-    friction: float
+    friction: float = 0.0
     ends: tuple = ("x1", "ground")
     mr_element: str = "sai.friction"
-    compensator: str | None = None
     f_max: float = 4000.0
-    compensator_max: float = 4000.0
     drive: CoilDrive | None = None
     sample_period: float = 1e-3
-    history: dict = field(default_factory=lambda: {k: [] for k in (
-        "time_s", "target_inertance_kg", "mr_need_N", "mr_command_N", "mr_force_N",
-        "compensator_force_N",
-        "current_command_A", "current_A")}, repr=False)
+    history: dict = field(default_factory=_new_history, repr=False)
 
     def __post_init__(self):
-        for name in ("inertance", "friction", "f_max", "compensator_max", "sample_period"):
+        for name in ("friction", "f_max", "sample_period"):
             v = getattr(self, name)
             if not math.isfinite(v) or v < 0 or (name == "sample_period" and v == 0):
                 raise InerterValueError(f"`{name}` must be finite and >= 0, got {v!r}.")
 
+    def desired_force(self, m) -> float:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def extra_commands(self, m, u: float, sgn: float) -> tuple[dict, float]:
+        """Commands for other elements (the compensator) and its F_com; none here."""
+        return {}, 0.0
+
+    def target(self, t):
+        return float("nan")
+
     def __call__(self, m) -> dict:
-        _, dv, da = m.relative(*self.ends)
-        bstar = float(self.target(m.t))
-        want = bstar * da
-        sgn = 1.0 if dv > 0 else (-1.0 if dv < 0 else 0.0)
-        extra = (want - self.inertance * da) * sgn - self.friction if sgn else 0.0
+        _, dv, _ = m.relative(*self.ends)
+        sgn = _sign(dv)
+        t_d = float(self.desired_force(m))
+        extra = t_d * sgn - self.friction if sgn else 0.0
         u_cmd = min(max(extra, 0.0), self.f_max)
         if self.drive is not None:
             u, icmd, icur = self.drive.step(u_cmd, self.sample_period)
@@ -149,14 +157,12 @@ class InertanceTracking:
         else:
             u, icmd, icur = u_cmd, float("nan"), float("nan")
         out = {self.mr_element: self.friction + u}
-        fcom = 0.0
-        if self.compensator is not None:
-            sai_force = self.inertance * da + (self.friction + u) * sgn
-            fcom = min(max(sai_force - want, -self.compensator_max), self.compensator_max)
-            out[self.compensator] = -fcom  # tension of the force element: F = F_SAI − F_com
+        more, fcom = self.extra_commands(m, u, sgn)
+        out.update(more)
         h = self.history
         h["time_s"].append(m.t)
-        h["target_inertance_kg"].append(bstar)
+        h["target_inertance_kg"].append(self.target(m.t))
+        h["desired_force_N"].append(t_d)
         h["mr_need_N"].append(extra)
         h["mr_command_N"].append(u_cmd)
         h["mr_force_N"].append(u)
@@ -164,3 +170,120 @@ class InertanceTracking:
         h["current_command_A"].append(icmd)
         h["current_A"].append(icur)
         return out
+
+
+@dataclass
+class InertanceTracking(SemiActive):
+    """Make the device act as an inerter of inertance b*(t) by setting its MR force.
+
+    The wanted device force is ``F* = b*·Δa``.  The SAI alone gives
+    ``b·Δa + (f + u)·sgn(Δv)``, so the Coulomb element should carry ``(b* − b)·Δa``
+    (reachable only where that opposes the relative velocity).  With a compensator (a
+    force element in parallel, bound ``compensator_max``) the compensator supplies what
+    remains, ``F_com = b·Δa + (f + u)·sgn(Δv) − F*`` (paper eq. 9, clipped to its bound),
+    so the sum follows F* continuously.
+
+    Parameters
+    ----------
+    target : callable
+        b*(t) [kg], e.g. a :class:`Target`.
+    inertance : float
+        The device's own b [kg] (known to the controller).
+    compensator : str or None
+        The compensator's force element, if any.
+    compensator_max : float
+        Bound of the compensator force [N].
+    """
+
+    target_inertance: Callable = None
+    inertance: float = 0.0
+    compensator: str | None = None
+    compensator_max: float = 4000.0
+
+    def __init__(self, target, inertance, friction, *, ends=("x1", "ground"),
+                 mr_element="sai.friction", compensator=None, f_max=4000.0,
+                 compensator_max=4000.0, drive=None, sample_period=1e-3):
+        super().__init__(friction=friction, ends=ends, mr_element=mr_element, f_max=f_max,
+                         drive=drive, sample_period=sample_period)
+        self.target_inertance = target
+        self.inertance = float(inertance)
+        self.compensator = compensator
+        self.compensator_max = float(compensator_max)
+        for name in ("inertance", "compensator_max"):
+            v = getattr(self, name)
+            if not math.isfinite(v) or v < 0:
+                raise InerterValueError(f"`{name}` must be finite and >= 0, got {v!r}.")
+
+    def target(self, t):
+        return float(self.target_inertance(t))
+
+    def desired_force(self, m) -> float:
+        _, _, da = m.relative(*self.ends)
+        return (self.target(m.t) - self.inertance) * da
+
+    def extra_commands(self, m, u, sgn):
+        if self.compensator is None:
+            return {}, 0.0
+        _, _, da = m.relative(*self.ends)
+        want = self.target(m.t) * da
+        sai_force = self.inertance * da + (self.friction + u) * sgn
+        fcom = min(max(sai_force - want, -self.compensator_max), self.compensator_max)
+        return {self.compensator: -fcom}, fcom  # tension of the force element: F = F_SAI − F_com
+
+
+# ----------------------------------------------------------------------------- ride laws
+@dataclass
+class Skyhook(SemiActive):
+    """Skyhook: a damper ``c_sky`` from the body to an inertial "sky".
+
+    Continuous: ``T_d = c_sky·v_body``.  On-off (``on_off=True``): the full damping
+    ``c_sky·Δv`` when ``v_body·Δv > 0``, none otherwise.  ``ends = (body, wheel)``.
+    """
+
+    c_sky: float = 2500.0
+    on_off: bool = False
+
+    def desired_force(self, m):
+        vb = m.v(self.ends[0])
+        _, dv, _ = m.relative(*self.ends)
+        if self.on_off:
+            return self.c_sky * dv if vb * dv > 0 else 0.0
+        return self.c_sky * vb
+
+
+@dataclass
+class Groundhook(SemiActive):
+    """Groundhook: a damper ``c_ground`` from the wheel to the ground, ``T_d = −c·v_wheel``."""
+
+    c_ground: float = 2500.0
+
+    def desired_force(self, m):
+        return -self.c_ground * m.v(self.ends[1])
+
+
+@dataclass
+class Hybrid(SemiActive):
+    """Hybrid skyhook–groundhook: ``T_d = α·c_sky·v_body − (1 − α)·c_ground·v_wheel``."""
+
+    c_sky: float = 2500.0
+    c_ground: float = 2500.0
+    alpha: float = 0.7
+
+    def desired_force(self, m):
+        return (self.alpha * self.c_sky * m.v(self.ends[0])
+                - (1.0 - self.alpha) * self.c_ground * m.v(self.ends[1]))
+
+
+@dataclass
+class ClippedOptimal(SemiActive):
+    """Clipped-optimal: an LQR state feedback ``T_d = −K·x`` designed for an ideal active
+    force, clipped by the dissipative constraint.  ``x = [z_b − z_w, v_b, z_w − z_r,
+    v_w]`` with ``road`` the road node; ``gain`` from :func:`inerter.ride.lqr_gain`."""
+
+    gain: tuple = (0.0, 0.0, 0.0, 0.0)
+    road: str = "road"
+
+    def desired_force(self, m):
+        b, w = self.ends
+        x = (m.x(b) - m.x(w), m.v(b), m.x(w) - m.x(self.road), m.v(w))
+        return -float(np.dot(self.gain, x))
