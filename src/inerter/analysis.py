@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from ._errors import InerterValueError
+from .comfort import comfort_measures, comfort_phrase, weight, weighting_response  # noqa: F401
 
 __all__ = [
     "MASK_FRACTION",

@@ -463,6 +463,148 @@ def structure(storeys, mass, stiffness, damping_ratio, device, storey, inertance
                f"{sb['peak_floor_acceleration_m_s2'][-1]:.2f} m/s^2")
 
 
+@cli.command()
+@click.option("--class", "road_class", default="C", show_default=True,
+              help="ISO 8608 road class A-H.")
+@click.option("--speed", type=float, default=20.0, show_default=True, callback=_positive,
+              help="Vehicle speed [m/s].")
+@click.option("--duration", type=float, default=60.0, show_default=True, callback=_positive,
+              help="Length of the time signal [s].")
+@click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
+@click.option("--dt", type=float, default=1e-3, show_default=True, callback=_positive,
+              help="Sampling interval [s].")
+@click.option("--contact-length", type=float, default=None, callback=_positive,
+              help="Tyre contact length [m] for the enveloping low pass (off by default).")
+@click.option("--output", type=click.Path(dir_okay=False), required=True,
+              help="CSV with time_s, road_m (and distance_m).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Profile and its spatial PSD against the class level.")
+def road(road_class, speed, duration, seed, dt, contact_length, output, plot):
+    """An ISO 8608 random road profile as a time signal at a vehicle speed."""
+    import numpy as np
+    import pandas as pd
+
+    from .excitation import iso8608_road
+    from .io import save_figure, write_csv
+
+    prof = iso8608_road(road_class, length=max(1000.0, speed * duration), seed=seed,
+                        contact_length=contact_length)
+    t = np.arange(0.0, duration + 0.5 * dt, dt)
+    z = prof.height(speed * t)
+    write_csv(pd.DataFrame({"time_s": t, "road_m": z, "distance_m": speed * t}), output)
+    if plot:
+        from .plotting import road_figure
+
+        fig, _ = road_figure(prof, speed * t, z)
+        save_figure(fig, plot, dpi=100)
+    click.echo(f"wrote {output}: class {prof.road_class}, {t.size} samples, RMS height "
+               f"{np.sqrt(np.mean((z - z.mean()) ** 2)) * 1e3:.2f} mm")
+
+
+@cli.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--column", required=True, help="Acceleration column [m/s^2].")
+@click.option("--time-column", default="time_s", show_default=True, help="Time column [s].")
+@click.option("--weighting", type=click.Choice(["Wk", "Wd"]), default="Wk", show_default=True,
+              help="ISO 2631-1 weighting: Wk vertical, Wd horizontal.")
+@click.option("--output", type=click.Path(dir_okay=False), default=None,
+              help="JSON to write (else printed).")
+def comfort(file, column, time_column, weighting, output):
+    """ISO 2631-1 comfort of an acceleration record: weighted RMS, VDV, crest factor."""
+    import json
+
+    import numpy as np
+    import pandas as pd
+
+    from .comfort import comfort_measures
+    from .io import write_text
+
+    p = Path(file)
+    if not p.exists():
+        raise click.BadParameter(f"{file}: no such file.", param_hint="FILE")
+    try:
+        df = pd.read_csv(p, comment="#")
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise click.BadParameter(f"{file}: not a readable CSV ({_one_line(str(exc))}).",
+                                 param_hint="FILE") from None
+    for col in (column, time_column):
+        if col not in df.columns:
+            raise click.BadParameter(f"{file}: no column {col!r} (found {', '.join(map(str, df.columns))}).",
+                                     param_hint="'--column'")
+    t = pd.to_numeric(df[time_column], errors="coerce").to_numpy()
+    a = pd.to_numeric(df[column], errors="coerce").to_numpy()
+    if t.size < 16 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(a))):
+        raise click.BadParameter(f"{file}: {column!r} and {time_column!r} need >= 16 finite numbers.",
+                                 param_hint="FILE")
+    dt = np.diff(t)
+    if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean() + 1e-12:
+        raise click.BadParameter(f"{file}: {time_column!r} must be uniformly sampled and increasing.",
+                                 param_hint="FILE")
+    res = comfort_measures(a, float(dt.mean()), weighting)
+    text = json.dumps(res, indent=2)
+    if output:
+        write_text(text, output)
+        click.echo(f"wrote {output}: weighted RMS {res['weighted_rms_m_s2']:.3f} m/s^2, "
+                   f"{res['comfort']}")
+    else:
+        click.echo(text)
+
+
+@cli.command()
+@click.option("--controller", type=click.Choice(["none", "passive", "skyhook", "skyhook-onoff",
+                                                 "groundhook", "hybrid", "clipped-optimal",
+                                                 "inertance"]),
+              default="passive", show_default=True,
+              help="Semi-active law; 'passive' is the SAI at 0 A, 'none' a conventional damper.")
+@click.option("--road-class", default="C", show_default=True, help="ISO 8608 class A-H.")
+@click.option("--speed", type=float, default=20.0, show_default=True, callback=_positive,
+              help="Vehicle speed [m/s].")
+@click.option("--duration", type=float, default=60.0, show_default=True, callback=_positive,
+              help="Simulated time [s].")
+@click.option("--seed", type=int, default=1, show_default=True, help="Road seed.")
+@click.option("--model", type=click.Choice(["ideal", "nonlinear"]), default="ideal",
+              show_default=True, help="SAI model (nonlinear: with a car-scale screw compliance).")
+@click.option("--current-drive", is_flag=True, help="Command a coil current (prototype coil lag).")
+@click.option("--output", type=click.Path(dir_okay=False), required=True, help="JSON of metrics.")
+@click.option("--timeseries", type=click.Path(dir_okay=False), default=None, help="CSV time series.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, help="Image of the run.")
+def ride(controller, road_class, speed, duration, seed, model, current_drive, output, timeseries, plot):
+    """Quarter car with the SAI on an ISO 8608 road: comfort, travel, tyre load, MR power."""
+    import json
+    from dataclasses import replace
+
+    from .controllers import CoilDrive
+    from .device import PROTOTYPE
+    from .io import save_figure, write_csv, write_text
+    from .ride import QuarterCar, run_ride
+
+    car = QuarterCar()
+    if model == "nonlinear":
+        car = replace(car, sai=replace(car.sai, model="nonlinear", screw_stiffness=2.0e5,
+                                       screw_damping=200.0))
+    drive = None
+    if current_drive:
+        dev = replace(PROTOTYPE, leakage_coefficient=PROTOTYPE.leakage_coefficient
+                      * car.f_max / float(PROTOTYPE.field_force(PROTOTYPE.coil.max_current)))
+        drive = CoilDrive(dev)
+    res = run_ride(car, controller=controller, road_class=road_class, speed=speed,
+                   duration=duration, seed=seed, drive=drive)
+    m = res.metrics()
+    m.update(road_class=road_class.upper(), speed_m_s=speed, duration_s=duration, seed=seed)
+    write_text(json.dumps(m, indent=2), output)
+    if timeseries:
+        write_csv(res.to_frame(), timeseries)
+    if plot:
+        from .plotting import ride_figure
+
+        fig, _ = ride_figure(res)
+        save_figure(fig, plot, dpi=100)
+    click.echo(f"wrote {output}: weighted body acceleration "
+               f"{m['weighted_body_acceleration_rms_m_s2']:.3f} m/s^2 ({m['comfort']}), travel "
+               f"{m['suspension_travel_rms_m'] * 1e3:.2f} mm RMS, tyre load "
+               f"{m['dynamic_tyre_load_rms_N']:.0f} N RMS")
+
+
 def _apply_params(sai, path, current):
     """Overlay a fit file's parameters on an SAIModel (for --params)."""
     from dataclasses import replace

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -27,7 +28,8 @@ from scipy.interpolate import CubicSpline
 from ._errors import InerterValueError
 from .engine import _kernels as _k
 
-__all__ = ["Signal", "Constant", "Sine", "Ramp", "MultiSine", "Recorded"]
+__all__ = ["Signal", "Constant", "Sine", "Ramp", "MultiSine", "Recorded", "ISO8608_CLASSES",
+           "RoadProfile", "iso8608_road", "bump", "step"]
 
 
 def _finite(name: str, value: float) -> float:
@@ -236,10 +238,102 @@ class Recorded(Signal):
         return float(self.time[-1])
 
     def evaluate(self, t):
-        return self._vectorised(t)
+        t = np.asarray(t, dtype=float)
+        sp = self._spline
+        inside = (t >= self.time[0]) & (t <= self.time[-1])
+        tc = np.clip(t, self.time[0], self.time[-1])
+        x = sp(tc)
+        v = np.where(inside, sp(tc, 1), 0.0)
+        a = np.where(inside, sp(tc, 2), 0.0)
+        return x, v, a
+
+    @cached_property
+    def _spline(self):
+        return CubicSpline(self.time, self.values, bc_type="not-a-knot")
+
+    @cached_property
+    def _table(self):
+        return np.concatenate([self.time, np.ascontiguousarray(self._spline.c).ravel()])
 
     def _kernel(self):
-        sp = CubicSpline(self.time, self.values, bc_type="not-a-knot")
-        n = self.time.size - 1
-        table = np.concatenate([self.time, np.ascontiguousarray(sp.c).ravel()])
-        return _k.SRC_SPLINE, _params(0.0, n), table
+        return _k.SRC_SPLINE, _params(0.0, self.time.size - 1), self._table
+
+
+# --------------------------------------------------------------------------- road profiles
+#: ISO 8608 class levels: geometric-mean displacement PSD G_d(n0) at n0 = 0.1 cycle/m [m³].
+ISO8608_CLASSES = {c: 16e-6 * 4**k for k, c in enumerate("ABCDEFGH")}
+N0 = 0.1  # cycle/m
+
+
+@dataclass(frozen=True, eq=False)
+class RoadProfile:
+    """A road profile over distance, made of cosines (spectral representation).
+
+    ``z(x) = Σ A_k cos(2π n_k x + φ_k)`` with ``A_k = sqrt(2 G_d(n_k) Δn)``.
+    Attributes: spatial frequencies ``n`` [cycle/m], ``amplitude`` [m], ``phase`` [rad].
+    """
+
+    n: np.ndarray = field(repr=False)
+    amplitude: np.ndarray = field(repr=False)
+    phase: np.ndarray = field(repr=False)
+    road_class: str = ""
+
+    def height(self, x):
+        """Profile height [m] at distance ``x`` [m] (vectorised, chunked)."""
+        x = np.asarray(x, dtype=float)
+        flat = x.ravel()
+        out = np.empty(flat.size)
+        step = max(1, 2_000_000 // max(1, self.n.size))
+        for i in range(0, flat.size, step):
+            xs = flat[i:i + step]
+            out[i:i + step] = np.cos(2 * np.pi * np.outer(xs, self.n) + self.phase) @ self.amplitude
+        return out.reshape(x.shape)
+
+    def signal(self, speed: float, duration: float, dt: float = 1e-3) -> "Recorded":
+        """The profile under a wheel at ``speed`` [m/s], as a :class:`Recorded` signal."""
+        if not speed > 0:
+            raise InerterValueError(f"`speed` must be positive, got {speed!r}.")
+        t = np.arange(0.0, duration + 2 * dt, dt)
+        return Recorded(t, self.height(speed * t))
+
+
+def iso8608_road(road_class: str = "C", *, length: float = 1000.0, seed: int = 0,
+                 n_min: float = 0.011, n_max: float = 2.83, n_components: int | None = None,
+                 waviness: float = 2.0, contact_length: float | None = None) -> RoadProfile:
+    """A random road of an ISO 8608 class (A–H), reproducible from ``seed``.
+
+    ``G_d(n) = G_d(n0)·(n/n0)^−w`` with the class's ``G_d(n0)`` and waviness ``w = 2``,
+    over the standard's band ``[n_min, n_max]`` cycle/m with spacing ``Δn = 1/length``
+    (the profile repeats after ``length`` metres).  ``contact_length`` [m] applies the
+    tyre's enveloping as a first-order low pass with corner ``1/(π·contact_length)``.
+    """
+    key = str(road_class).upper()
+    if key not in ISO8608_CLASSES:
+        raise InerterValueError(f"`road_class` must be one of A-H, got {road_class!r}.")
+    if not (length > 0 and 0 < n_min < n_max):
+        raise InerterValueError("need length > 0 and 0 < n_min < n_max.")
+    dn = 1.0 / length
+    n = np.arange(math.ceil(n_min / dn), math.floor(n_max / dn) + 1) * dn
+    if n_components is not None and n_components < n.size:
+        n = np.linspace(n[0], n[-1], n_components)
+        dn = n[1] - n[0]
+    G = ISO8608_CLASSES[key] * (n / N0) ** (-waviness)
+    amp = np.sqrt(2 * G * dn)
+    if contact_length:
+        amp = amp / np.sqrt(1 + (n * math.pi * contact_length) ** 2)
+    ph = np.random.default_rng(seed).uniform(0, 2 * np.pi, n.size)
+    return RoadProfile(n, amp, ph, key)
+
+
+def bump(x, *, height: float = 0.05, length: float = 1.0, start: float = 0.0):
+    """A cosine bump (negative ``height``: a pothole) over distance ``x`` [m]."""
+    x = np.asarray(x, dtype=float)
+    u = (x - start) / length
+    return np.where((u >= 0) & (u <= 1), 0.5 * height * (1 - np.cos(2 * np.pi * u)), 0.0)
+
+
+def step(x, *, height: float = 0.02, start: float = 0.0, ramp: float = 0.05):
+    """A smoothed step of ``height`` at ``start`` rising over ``ramp`` metres."""
+    x = np.asarray(x, dtype=float)
+    u = np.clip((x - start) / ramp, 0, 1)
+    return height * (u - np.sin(2 * np.pi * u) / (2 * np.pi))

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["rig_loops", "force_time", "fit_overlay", "tracking_figure",
-           "isolator_figure", "transmissibility_figure"]
+           "isolator_figure", "transmissibility_figure", "road_figure", "ride_figure"]
 
 
 def _mpl():
@@ -201,5 +201,58 @@ def transmissibility_figure(df, *, axes=None):
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
     axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig, np.asarray(axes)
+
+
+def road_figure(profile, x, z, *, axes=None):
+    """A road profile and its Welch PSD against the ISO 8608 class level."""
+    plt = _mpl()
+    from scipy.signal import welch
+
+    from .excitation import ISO8608_CLASSES, N0
+
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    else:
+        fig = axes[0].figure
+    axes[0].plot(x, z * 1e3, lw=0.6)
+    axes[0].set_xlabel("distance [m]")
+    axes[0].set_ylabel("height [mm]")
+    dx = x[1] - x[0]
+    f, P = welch(z, fs=1.0 / dx, nperseg=min(z.size, 8192))
+    m = f > 0
+    axes[1].loglog(f[m], P[m], lw=0.8, label="generated (Welch)")
+    n = np.geomspace(max(f[m][0], 0.011), min(f[-1], 2.83), 50)
+    axes[1].loglog(n, ISO8608_CLASSES[profile.road_class] * (n / N0) ** -2, "k--",
+                   label=f"ISO 8608 class {profile.road_class}")
+    axes[1].set_xlabel("spatial frequency [cycle/m]")
+    axes[1].set_ylabel("G_d [m³]")
+    axes[1].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return fig, np.asarray(axes)
+
+
+def ride_figure(ride, *, seconds: float = 5.0, axes=None):
+    """Body acceleration, suspension travel and tyre load over the last seconds of a ride."""
+    plt = _mpl()
+    if axes is None:
+        fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    else:
+        fig = axes[0].figure
+    t = ride.time
+    m = t >= t[-1] - seconds
+    axes[0].plot(t[m], ride.body_acceleration[m], lw=0.8)
+    axes[0].set_ylabel("body acc. [m/s²]")
+    axes[1].plot(t[m], ride.suspension_travel[m] * 1e3, lw=0.8)
+    axes[1].set_ylabel("travel [mm]")
+    axes[2].plot(t[m], ride.tyre_load[m], lw=0.8)
+    axes[2].set_ylabel("dyn. tyre load [N]")
+    axes[2].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"quarter car, controller {ride.controller}", fontsize=10)
     fig.tight_layout()
     return fig, np.asarray(axes)

@@ -1,0 +1,114 @@
+"""ISO 2631-1:1997 whole-body vibration: frequency weightings and comfort measures.
+
+The weightings are built from the standard's filter definitions (Annex A): band
+limiting (2nd-order Butterworth high pass at f1 and low pass at f2), the
+acceleration–velocity transition ``(1 + s/ω3) / (1 + s/(Q4 ω4) + s²/ω4²)`` and the
+upward step ``(1 + s/(Q5 ω5) + s²/ω5²)/(1 + s/(Q6 ω6) + s²/ω6²) · (ω5/ω6)²``.  Signals
+are weighted in the frequency domain with the analog response (exact magnitude and
+phase; the record is zero-padded against wrap-around).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._errors import InerterValueError
+
+__all__ = ["WEIGHTINGS", "weighting_response", "weight", "comfort_measures", "comfort_phrase",
+           "COMFORT_SCALE"]
+
+#: Filter parameters of ISO 2631-1 Table A.2 (frequencies in Hz; None: stage absent).
+WEIGHTINGS = {
+    "Wk": dict(f1=0.4, f2=100.0, f3=12.5, f4=12.5, Q4=0.63, f5=2.37, Q5=0.91, f6=3.35, Q6=0.91),
+    "Wd": dict(f1=0.4, f2=100.0, f3=2.0, f4=2.0, Q4=0.63, f5=None, Q5=None, f6=None, Q6=None),
+}
+
+#: ISO 2631-1 Annex C.2.3: likely reactions to weighted r.m.s. acceleration (overlapping).
+COMFORT_SCALE = (
+    (0.0, 0.315, "not uncomfortable"),
+    (0.315, 0.63, "a little uncomfortable"),
+    (0.5, 1.0, "fairly uncomfortable"),
+    (0.8, 1.6, "uncomfortable"),
+    (1.25, 2.5, "very uncomfortable"),
+    (2.0, math.inf, "extremely uncomfortable"),
+)
+
+
+def weighting_response(name: str, f):
+    """Complex response of weighting ``name`` ("Wk", "Wd") at frequencies ``f`` [Hz].
+
+    Examples
+    --------
+    >>> round(float(abs(weighting_response("Wk", 1.0))), 3)
+    0.482
+    """
+    try:
+        p = WEIGHTINGS[name]
+    except KeyError:
+        raise InerterValueError(f"unknown weighting {name!r}; known: {sorted(WEIGHTINGS)}.") from None
+    s = 2j * np.pi * np.asarray(f, dtype=float)
+    w1, w2, w3, w4 = (2 * math.pi * p[k] for k in ("f1", "f2", "f3", "f4"))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hh = s**2 / (s**2 + math.sqrt(2) * w1 * s + w1**2)
+        hl = w2**2 / (s**2 + math.sqrt(2) * w2 * s + w2**2)
+        ht = (1 + s / w3) / (1 + s / (p["Q4"] * w4) + (s / w4) ** 2)
+        h = hh * hl * ht
+        if p["f5"] is not None:
+            w5, w6 = 2 * math.pi * p["f5"], 2 * math.pi * p["f6"]
+            hs = (1 + s / (p["Q5"] * w5) + (s / w5) ** 2) / (1 + s / (p["Q6"] * w6) + (s / w6) ** 2)
+            h = h * hs * (w5 / w6) ** 2
+    return h
+
+
+def weight(a, dt: float, name: str = "Wk"):
+    """Frequency-weighted acceleration [m/s²] of a uniformly sampled signal ``a``."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 1 or a.size < 2:
+        raise InerterValueError("weighting needs a 1-D signal of at least 2 samples.")
+    if not dt > 0:
+        raise InerterValueError(f"`dt` must be positive, got {dt!r}.")
+    n = a.size
+    nfft = 1 << int(math.ceil(math.log2(2 * n)))
+    spec = np.fft.rfft(a, nfft)
+    f = np.fft.rfftfreq(nfft, dt)
+    h = weighting_response(name, f)
+    h[0] = 0.0
+    return np.fft.irfft(spec * h, nfft)[:n]
+
+
+def comfort_phrase(aw_rms: float) -> str:
+    """The standard's phrase for a weighted r.m.s. acceleration [m/s²].
+
+    The scale's ranges overlap; a value in two ranges gets both phrases ("a little
+    uncomfortable to fairly uncomfortable").
+
+    Examples
+    --------
+    >>> comfort_phrase(0.2), comfort_phrase(0.55)
+    ('not uncomfortable', 'a little uncomfortable to fairly uncomfortable')
+    """
+    hits = [p for lo, hi, p in COMFORT_SCALE if lo <= aw_rms < hi]
+    return " to ".join(hits[:2]) if len(hits) > 1 else hits[0]
+
+
+def comfort_measures(a, dt: float, name: str = "Wk") -> dict:
+    """ISO 2631-1 measures of an acceleration record [m/s²] sampled every ``dt`` [s].
+
+    Returns ``weighted_rms_m_s2``, ``rms_m_s2``, ``vdv_m_s1_75`` (vibration dose value
+    ``(∫ a_w⁴ dt)^¼``), ``crest_factor`` (peak/r.m.s. of the weighted signal; the
+    standard's basic method holds for ≤ 9), ``comfort`` and ``weighting``.
+    """
+    a = np.asarray(a, dtype=float)
+    if not np.all(np.isfinite(a)):
+        raise InerterValueError("the acceleration record has non-finite values.")
+    aw = weight(a - a.mean(), dt, name)
+    wrms = float(np.sqrt(np.mean(aw**2)))
+    return {
+        "weighting": name,
+        "weighted_rms_m_s2": wrms,
+        "rms_m_s2": float(np.sqrt(np.mean((a - a.mean()) ** 2))),
+        "vdv_m_s1_75": float((np.sum(aw**4) * dt) ** 0.25),
+        "crest_factor": float(np.max(np.abs(aw)) / wrms) if wrms > 0 else float("nan"),
+        "comfort": comfort_phrase(wrms),
+    }
