@@ -240,6 +240,7 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
     lines.append("")
     lines += _tracking_section(out, device, progress)
     lines += _isolation_section(out, device, progress)
+    lines += _ride_section(out, progress)
     lines += _identification_section(out, device, progress)
     path = write_text("\n".join(lines), out / "report.md")
     return path
@@ -408,6 +409,63 @@ def _isolation_section(out: Path, device: SAIDevice, progress) -> list:
     for text, numbers, ok in claims:
         lines.append(f"| {text} | {numbers} | {_verdict(ok)} |")
     lines += ["", "![Fig. 14](fig14.png)", ""]
+    return lines
+
+
+RIDE_SECONDS = 12.0
+
+
+def _ride_section(out: Path, progress) -> list:
+    """Beyond the paper: the quarter car on a class C road at 20 m/s, every control law."""
+    import matplotlib.pyplot as plt
+
+    from .ride import CONTROLLERS, QuarterCar, run_ride
+
+    car = QuarterCar()
+    rows = {}
+    for c in CONTROLLERS:
+        rows[c] = run_ride(car, controller=c, road_class="C", speed=20.0, duration=RIDE_SECONDS,
+                           seed=1).metrics()
+    if progress:
+        progress("  ride: quarter car, every controller")
+    ref = rows["none"]
+    keys = [("weighted_body_acceleration_rms_m_s2", "weighted body acc. (Wk) [m/s²]", 1.0),
+            ("body_acceleration_rms_m_s2", "body acc. [m/s²]", 1.0),
+            ("suspension_travel_rms_m", "travel RMS [mm]", 1e3),
+            ("dynamic_tyre_load_rms_N", "dyn. tyre load RMS [N]", 1.0),
+            ("mean_mr_power_W", "MR power [W]", 1.0)]
+    lines = [
+        "## Ride: quarter car on an ISO 8608 class C road at 20 m/s (beyond the paper)",
+        "",
+        "Default car (250/35 kg, 16 kN/m, tyre 160 kN/m); *none* is the conventional "
+        "suspension with a 1000 N·s/m damper; the others carry the car-scale SAI (10 kg, "
+        "20 N friction, MR up to 1.5 kN) beside a 300 N·s/m damper, *passive* at 0 A.  "
+        f"{RIDE_SECONDS:g} s after a 2 s transient is excluded; ratios are to *none*.",
+        "",
+        "| controller | " + " | ".join(k[1] for k in keys) + " | comfort (ISO 2631-1) |",
+        "|---|" + "---|" * (len(keys) + 1),
+    ]
+    for c, m in rows.items():
+        cells = []
+        for key, _, scale in keys:
+            v = m[key] * scale
+            r = m[key] / ref[key] if ref[key] else float("nan")
+            cells.append(f"{v:.3g}" + ("" if key == "mean_mr_power_W" else f" ({r:.2f})"))
+        lines.append(f"| {c} | " + " | ".join(cells) + f" | {m['comfort']} |")
+    names = list(rows)
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    x = np.arange(len(names))
+    for k, (key, label, _) in enumerate(keys[:4]):
+        ax.bar(x + 0.2 * (k - 1.5), [rows[n][key] / ref[key] for n in names], width=0.2, label=label)
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_xticks(x, names, rotation=20, fontsize=8)
+    ax.set_ylabel("relative to conventional")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    save_figure(fig, out / "ride.png", dpi=90)
+    plt.close(fig)
+    lines += ["", "![ride](ride.png)", ""]
     return lines
 
 
