@@ -749,3 +749,72 @@ def _timing_table() -> None:
 if __name__ == "__main__":
     _self_check()
     _timing_table()
+
+
+# ---------------------------------------------------------------------------------------------
+# SDOF isolator with an ideal SAI (paper eq. 10 with friction), event-driven
+def solve_sdof_scipy(*, mass=557.0, stiffness=22000.0, damping=1500.0, inertance=600.0,
+                     friction=310.0, amplitude=0.05, frequency=1.0, t_end=20.0, t_eval=None,
+                     method="DOP853", rtol=1e-10, atol=1e-12):
+    """(m+b) x'' + c(x'−xb') + k(x−xb) + f·sgn(x'−xb') = b·xb'' with xb = A sin ωt.
+
+    Slip: one smooth ODE per sign, terminal event on x' = xb'.  Stick: the payload moves
+    with the base; event when the friction force needed, ``b·ab − k(x−xb) − (m+b)·ab``,
+    reaches ±f.  Returns dict(t, x, n_events, nfev, wall_s).
+    """
+    import time as _t
+
+    w = 2 * np.pi * frequency
+    A = amplitude
+    M = mass + inertance
+    xb = lambda t: A * np.sin(w * t)  # noqa: E731
+    vb = lambda t: A * w * np.cos(w * t)  # noqa: E731
+    ab = lambda t: -A * w * w * np.sin(w * t)  # noqa: E731
+    if t_eval is None:
+        t_eval = np.linspace(0, t_end, int(round(t_end * 1000)) + 1)
+    t_eval = np.asarray(t_eval, dtype=float)
+
+    def rhs(t, y, s):
+        x, v = y
+        return [v, (inertance * ab(t) - damping * (v - vb(t)) - stiffness * (x - xb(t)) - s * friction) / M]
+
+    def phi_stick(t, x):
+        return inertance * ab(t) - stiffness * (x - xb(t)) - M * ab(t) - damping * 0.0
+
+    start = _t.perf_counter()
+    t, y = 0.0, np.array([0.0, 0.0])
+    s = 1 if -vb(0.0) > 0 else -1
+    out_t, out_x = [], []
+    n_ev = nfev = 0
+    remaining = t_eval
+    while t < t_end - 1e-12:
+        if s != 0:
+            def ev(tt, yy, s=s):
+                return yy[1] - vb(tt)
+            ev.terminal, ev.direction = True, -s
+            sol = solve_ivp(rhs, (t, t_end), y, args=(s,), events=ev, rtol=rtol, atol=atol,
+                            dense_output=True, method=method)
+        else:
+            off = y[0] - xb(t)
+
+            def ev(tt, yy):
+                return friction - abs(phi_stick(tt, xb(tt) + off))
+            ev.terminal, ev.direction = True, -1
+            sol = solve_ivp(lambda tt, yy: [vb(tt), ab(tt)], (t, t_end), y, events=ev,
+                            rtol=rtol, atol=atol, dense_output=True, method=method)
+        nfev += sol.nfev
+        seg = (remaining >= t - 1e-12) & (remaining <= sol.t[-1] + 1e-12)
+        out_t.append(remaining[seg])
+        out_x.append(sol.sol(remaining[seg])[0])
+        remaining = remaining[~seg]
+        t, y = sol.t[-1], sol.y[:, -1].copy()
+        if sol.status == 1:
+            n_ev += 1
+            if s != 0:
+                y[1] = vb(t)
+                s = 0 if abs(phi_stick(t, y[0])) < friction else -s
+            else:
+                # break-away: slip in the direction of the friction force that could not hold
+                s = 1 if phi_stick(t, y[0]) > 0 else -1
+    return {"t": np.concatenate(out_t), "x": np.concatenate(out_x), "n_events": n_ev,
+            "nfev": nfev, "wall_s": _t.perf_counter() - start}

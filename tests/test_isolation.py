@@ -8,7 +8,6 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-from scipy.integrate import solve_ivp
 
 from inerter import InerterValueError, SAIModel
 from inerter.analysis import frequency_response, harmonic_amplitude, stepped_sine, transfer_function
@@ -66,67 +65,32 @@ def test_conventional_sdof_against_chopra():
         assert abs(abs(H) - TR) < 1e-12
 
 
-def _sdof_friction_reference(b, fr, f, t_end, t_eval):
-    """Independent event-driven solution of (m+b) x'' + c(x'−xb') + k(x−xb) + fr·sgn(x'−xb') = b xb''."""
-    w = 2 * math.pi * f
-    A = 0.05
-    xb = lambda t: A * math.sin(w * t)
-    vb = lambda t: A * w * math.cos(w * t)
-    ab = lambda t: -A * w * w * math.sin(w * t)
+def _reference():
+    import importlib.util
+    from pathlib import Path
 
-    def rhs(t, y, s):
-        x, v = y
-        return [v, (b * ab(t) - C * (v - vb(t)) - K * (x - xb(t)) - s * fr) / (M + b)]
-
-    def stick_force(t, x):  # friction force that keeps v = vb: (m+b) ab = b ab - k(x-xb) - phi
-        return b * ab(t) - K * (x - xb(t)) - (M + b) * ab(t)
-
-    t, y, s = 0.0, np.array([0.0, 0.0]), 0
-    ts, xs = [], []
-    rel = -vb(0.0)
-    s = 1 if rel > 0 else -1
-    n_ev = 0
-    while t < t_end - 1e-12:
-        if s != 0:
-            ev = lambda tt, yy, s=s: yy[1] - vb(tt)
-            ev.terminal, ev.direction = True, -s
-            sol = solve_ivp(rhs, (t, t_end), y, args=(s,), events=ev, rtol=1e-12, atol=1e-14,
-                            dense_output=True, method="DOP853")
-        else:
-            off = y[0] - xb(t)
-
-            def ev(tt, yy):
-                return fr - abs(stick_force(tt, xb(tt) + off))
-            ev.terminal, ev.direction = True, -1
-            sol = solve_ivp(lambda tt, yy: [vb(tt), ab(tt)], (t, t_end), y, events=ev,
-                            rtol=1e-12, atol=1e-14, dense_output=True, method="DOP853")
-        seg = (t_eval >= t - 1e-12) & (t_eval <= sol.t[-1] + 1e-12)
-        ts.append(t_eval[seg])
-        xs.append(sol.sol(t_eval[seg])[0])
-        t_eval = t_eval[~seg]
-        t, y = sol.t[-1], sol.y[:, -1].copy()
-        if sol.status == 1:
-            n_ev += 1
-            if s != 0:
-                y[1] = vb(t)
-                phi = stick_force(t, y[0])
-                s = 0 if abs(phi) < fr else -s
-            else:
-                s = 1 if stick_force(t, y[0]) > 0 else -1
-                # the payload is pushed past the base: relative velocity gets sign of phi
-                s = -s if False else s
-    return np.concatenate(ts), np.concatenate(xs), n_ev
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "scipy_reference.py"
+    spec = importlib.util.spec_from_file_location("scipy_reference", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
-@pytest.mark.parametrize("fr", [110.0, 310.0, 3000.0])
-def test_sdof_with_friction_matches_independent_event_driven_solution(fr):
-    b = 600.0
-    res = run_isolator(IsolatorSetup(sai=SAIModel(inertance=b, friction=fr, model="ideal")),
-                       duration=8.0)
-    t_ref, x_ref, n_ev = _sdof_friction_reference(b, fr, 1.0, 8.0, res.time.copy())
+@pytest.mark.parametrize("fr,f", [(110.0, 1.0), (310.0, 1.0), (900.0, 1.0), (1500.0, 0.7),
+                                  (3000.0, 1.0)])
+def test_sdof_with_friction_matches_independent_event_driven_solution(fr, f):
+    res = run_isolator(IsolatorSetup(frequency=f, sai=SAIModel(inertance=600.0, friction=fr,
+                                                               model="ideal")), duration=8.0)
+    ref = _reference().solve_sdof_scipy(friction=fr, frequency=f, t_end=8.0, t_eval=res.time,
+                                        rtol=1e-11, atol=1e-13)
     x = res.result.node("payload")[0]
-    assert np.max(np.abs(x - x_ref)) < 1e-7 * np.max(np.abs(x_ref))
-    assert res.result.n_events == n_ev
+    assert np.max(np.abs(x - ref["x"])) < 1e-7 * np.max(np.abs(ref["x"]))
+    # mode switches seen on the output grid equal the reference's; the engine may also
+    # count a graze (the relative velocity touching zero and turning back, resolved as
+    # slip in the same direction), which solve_ivp's crossing detection passes over
+    switches = int(np.count_nonzero(np.diff(res.result.mode("sai.friction"))))
+    assert switches == ref["n_events"]
+    assert ref["n_events"] <= res.result.n_events <= ref["n_events"] + 1
 
 
 def test_shear_frame_against_modal_superposition():
