@@ -605,6 +605,59 @@ def ride(controller, road_class, speed, duration, seed, model, current_drive, ou
                f"{m['dynamic_tyre_load_rms_N']:.0f} N RMS")
 
 
+@cli.command()
+@click.option("--amplitude", default=None, help="Amplitude [m]: V or LO:HI.")
+@click.option("--frequency", default=None, help="Frequency [Hz]: V or LO:HI.")
+@click.option("--mr-force", "mr_force", default=None, help="MR force [N]: V or LO:HI.")
+@click.option("--friction", default=None, help="Friction [N]: V or LO:HI.")
+@click.option("--current", default=None, help="Current [A] (device chain): V or LO:HI.")
+@click.option("--inertance", default=None, help="Inertance [kg]: V or LO:HI.")
+@click.option("--screw-stiffness", "screw_stiffness", default=None, help="k_s [N/m]: V or LO:HI.")
+@click.option("--screw-damping", "screw_damping", default=None, help="c_s [N s/m]: V or LO:HI.")
+@click.option("--samples", type=int, default=None, help="Number of runs (default 1000).")
+@click.option("--duration", type=float, default=None, help="Simulated time per run [s] (default 10).")
+@click.option("--seed", type=int, default=None, help="Seed of the design (default 1).")
+@click.option("--design", type=click.Choice(["random", "lhs", "sobol", "grid"]), default=None,
+              help="Design of experiments (default random).")
+@click.option("--chunk-size", type=int, default=None, help="Runs per task (default 10000).")
+@click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT.")
+@click.option("--config", type=click.Path(dir_okay=False), default=None,
+              help="TOML file with a [sweep] table saying the same as the flags.")
+@click.option("--output", type=click.Path(dir_okay=False), default=None,
+              help="sweep.csv or sweep.nc (netCDF with parameters as coordinates).")
+def sweep(config, output, scheduler, **flags):
+    """Sweep or Monte-Carlo the rig; results over the last full cycle of every run.
+
+    Each row: the sampled parameters (amplitude_m, frequency_Hz, mr_force_N, ...) and
+    peak_force_N, rms_force_N, dissipated_energy_J, equivalent_inertance_kg, status.
+    A killed sweep resumes from OUTPUT.parts/ when run again with the same arguments.
+    """
+    from rich.progress import Progress
+
+    from .sweep import PARAMETERS, SweepSpec, load_config, run_sweep
+
+    cfg = load_config(config) if config else {}
+    for k, v in flags.items():
+        if v is not None:
+            cfg[k] = v
+    output = output or cfg.pop("output", None)
+    cfg.pop("output", None)
+    scheduler = scheduler or cfg.pop("scheduler", None)
+    cfg.pop("scheduler", None)
+    if not output:
+        raise click.UsageError("give --output (or output in the [sweep] table).")
+    ranges = {k: cfg.pop(k) for k in list(cfg) if k in PARAMETERS}
+    if not ranges:
+        raise click.UsageError("nothing to sweep: give at least one parameter range.")
+    spec = SweepSpec(ranges=ranges, **cfg)
+    with Progress(transient=True) as prog:
+        task = prog.add_task("sweep", total=None)
+        df = run_sweep(spec, output, scheduler=scheduler,
+                       progress=lambda d, n: prog.update(task, completed=d, total=n))
+    click.echo(f"wrote {output}: {len(df)} runs in {df.attrs['wall_time_s']:.1f} s, "
+               f"{int((df['status'] != 0).sum())} failed")
+
+
 def _apply_params(sai, path, current):
     """Overlay a fit file's parameters on an SAIModel (for --params)."""
     from dataclasses import replace

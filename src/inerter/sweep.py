@@ -1,0 +1,320 @@
+"""Parameter sweeps and Monte Carlo of the rig, in process or on a Dask cluster.
+
+A sweep samples named parameters over ranges (a design of experiments: uniform random,
+Latin hypercube, Sobol, or a full grid, with scipy.stats.qmc), runs the rig for each
+sample with the batched engine, and keeps per run the steady-state results over the last
+full excitation cycle: ``peak_force_N``, ``rms_force_N``, ``dissipated_energy_J`` and
+``equivalent_inertance_kg`` (least-squares F ≈ b·ẍ1 over the cycle).
+
+Work is split in chunks; every finished chunk is saved atomically beside the output
+(``OUTPUT.parts/``), so a killed sweep resumes from its finished chunks with nothing lost
+or duplicated.  The same seed gives the same samples and results, in process or on Dask.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ._errors import InerterValueError
+from .device import PROTOTYPE
+from .io import atomic_path, write_csv
+
+__all__ = ["PARAMETERS", "RESULTS", "SweepSpec", "parse_range", "samples", "run_chunk",
+           "run_sweep", "load_config"]
+
+#: Sweepable parameters: name -> (column name, unit, default value).
+PARAMETERS = {
+    "amplitude": ("amplitude_m", "m", 0.02),
+    "frequency": ("frequency_Hz", "Hz", 1.0),
+    "mr_force": ("mr_force_N", "N", 1000.0),
+    "friction": ("friction_N", "N", PROTOTYPE.friction),
+    "current": ("current_A", "A", None),
+    "inertance": ("inertance_kg", "kg", PROTOTYPE.inertance),
+    "screw_stiffness": ("screw_stiffness_N_per_m", "N/m", PROTOTYPE.screw_stiffness),
+    "screw_damping": ("screw_damping_Ns_per_m", "N s/m", PROTOTYPE.screw_damping),
+}
+RESULTS = {"peak_force_N": "N", "rms_force_N": "N", "dissipated_energy_J": "J",
+           "equivalent_inertance_kg": "kg", "status": "1"}
+DESIGNS = ("random", "lhs", "sobol", "grid")
+
+
+def parse_range(name: str, text) -> tuple[float, float]:
+    """``"lo:hi"`` or a single value ``"v"`` (lo = hi)."""
+    if isinstance(text, (int, float)):
+        lo = hi = float(text)
+    else:
+        parts = str(text).split(":")
+        try:
+            vals = [float(p) for p in parts]
+        except ValueError:
+            raise InerterValueError(f"`{name}` must be a number or LO:HI, got {text!r}.") from None
+        if len(vals) == 1:
+            lo = hi = vals[0]
+        elif len(vals) == 2:
+            lo, hi = vals
+        else:
+            raise InerterValueError(f"`{name}` must be a number or LO:HI, got {text!r}.")
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise InerterValueError(f"`{name}` must be finite, got {text!r}.")
+    if hi < lo:
+        raise InerterValueError(f"`{name}`: empty range {text!r} (high below low).")
+    if lo < 0:
+        raise InerterValueError(f"`{name}` must be >= 0, got {text!r}.")
+    if name in ("amplitude", "frequency", "screw_stiffness") and lo <= 0:
+        raise InerterValueError(f"`{name}` must be > 0, got {text!r}.")
+    if name == "current" and hi > PROTOTYPE.coil.max_current:
+        raise InerterValueError(f"`current` must be <= {PROTOTYPE.coil.max_current} A, got {text!r}.")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What to sweep.  ``ranges`` maps parameter names to ``(lo, hi)``."""
+
+    ranges: dict
+    samples: int = 1000
+    duration: float = 10.0
+    seed: int = 1
+    design: str = "random"
+    dt: float = 1e-3
+    chunk_size: int = 10000
+    model: str = "nonlinear"
+
+    def __post_init__(self):
+        unknown = sorted(set(self.ranges) - set(PARAMETERS))
+        if unknown:
+            raise InerterValueError(f"unknown sweep parameter(s) {unknown}; known: {sorted(PARAMETERS)}.")
+        if "current" in self.ranges and "mr_force" in self.ranges:
+            raise InerterValueError("sweep either `current` or `mr_force`, not both.")
+        if not isinstance(self.samples, (int, np.integer)) or self.samples <= 0:
+            raise InerterValueError(f"`samples` must be a positive integer, got {self.samples!r}.")
+        if self.design not in DESIGNS:
+            raise InerterValueError(f"`design` must be one of {DESIGNS}, got {self.design!r}.")
+        if not self.duration > 0:
+            raise InerterValueError(f"`duration` must be positive, got {self.duration!r}.")
+        if not (isinstance(self.chunk_size, (int, np.integer)) and self.chunk_size > 0):
+            raise InerterValueError(f"`chunk_size` must be a positive integer, got {self.chunk_size!r}.")
+        fixed = {k: parse_range(k, v) for k, v in self.ranges.items()}
+        object.__setattr__(self, "ranges", fixed)
+        if "frequency" in fixed and self.duration * fixed["frequency"][0] < 1.0:
+            raise InerterValueError("`duration` must hold at least one cycle of the lowest frequency.")
+
+    def fingerprint(self) -> str:
+        d = asdict(self)
+        d.pop("chunk_size")
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def samples(spec: SweepSpec) -> dict:
+    """The sampled parameter values (``{name: array}``), reproducible from the seed."""
+    from scipy.stats import qmc
+
+    names = sorted(spec.ranges)
+    d = len(names)
+    n = spec.samples
+    if d == 0:
+        u = np.zeros((n, 0))
+    elif spec.design == "random":
+        u = np.random.default_rng(spec.seed).random((n, d))
+    elif spec.design == "lhs":
+        u = qmc.LatinHypercube(d=d, seed=spec.seed).random(n)
+    elif spec.design == "sobol":
+        import warnings
+
+        with warnings.catch_warnings():  # balance needs n = 2^m; any n is still a valid design
+            warnings.simplefilter("ignore", UserWarning)
+            u = qmc.Sobol(d=d, scramble=True, seed=spec.seed).random(n)
+    else:
+        per = max(1, int(round(n ** (1.0 / d))))
+        axes = [np.linspace(0, 1, per) if per > 1 else np.array([0.5]) for _ in range(d)]
+        u = np.array(np.meshgrid(*axes, indexing="ij")).reshape(d, -1).T
+    out = {}
+    for k, name in enumerate(names):
+        lo, hi = spec.ranges[name]
+        out[name] = lo + (hi - lo) * u[:, k]
+    return out
+
+
+def _sai_for(values: dict, k: int, model: str):
+    from .systems import SAIModel
+
+    def get(name):
+        if name in values:
+            return float(values[name][k])
+        return PARAMETERS[name][2]
+
+    if "current" in values:
+        sai = SAIModel.from_device(PROTOTYPE, current=get("current"), model=model)
+        return SAIModel(inertance=get("inertance"), friction=get("friction"), mr_force=sai.mr_force,
+                        viscous=sai.viscous, screw_stiffness=get("screw_stiffness"),
+                        screw_damping=get("screw_damping"), model=model)
+    return SAIModel(inertance=get("inertance"), friction=get("friction"), mr_force=get("mr_force"),
+                    screw_stiffness=get("screw_stiffness"), screw_damping=get("screw_damping"),
+                    model=model)
+
+
+def _metrics(res, frequency: float) -> tuple:
+    """Results over the last full cycle of one run."""
+    t = res.time
+    period = 1.0 / frequency
+    m = t >= t[-1] - period - 1e-9
+    idx = np.flatnonzero(m)
+    F = res.transmitted_force()[m]
+    a = res.node("x1")[2][m]
+    e = res.energy
+    diss = (e["damping_J"][idx[-1]] + e["friction_J"][idx[-1]]) - (e["damping_J"][idx[0]] + e["friction_J"][idx[0]])
+    den = float(a[:-1] @ a[:-1])
+    beq = float(F[:-1] @ a[:-1]) / den if den > 0 else float("nan")
+    return (float(np.max(np.abs(F))), float(np.sqrt(np.mean(F[:-1] ** 2))), float(diss), beq,
+            int(res.status))
+
+
+def run_chunk(spec: SweepSpec, start: int, stop: int, *, batch: int = 64) -> dict:
+    """Run samples ``start .. stop-1`` of the sweep; returns the result columns."""
+    from .engine.core import simulate_batch
+    from .systems import RigSetup, rig_network
+
+    vals = samples(spec)
+    out = {k: [] for k in RESULTS}
+    for b0 in range(start, stop, batch):
+        b1 = min(stop, b0 + batch)
+        nets, freqs = [], []
+        for k in range(b0, b1):
+            amp = float(vals["amplitude"][k]) if "amplitude" in vals else PARAMETERS["amplitude"][2]
+            fr = float(vals["frequency"][k]) if "frequency" in vals else PARAMETERS["frequency"][2]
+            nets.append(rig_network(RigSetup(amplitude=amp, frequency=fr,
+                                             sai=_sai_for(vals, k, spec.model))))
+            freqs.append(fr)
+        for res, fr in zip(simulate_batch(nets, duration=spec.duration, dt=spec.dt), freqs):
+            for key, v in zip(RESULTS, _metrics(res, fr)):
+                out[key].append(v)
+    return {k: np.asarray(v) for k, v in out.items()}
+
+
+def _chunks(spec):
+    return [(s, min(spec.samples, s + spec.chunk_size)) for s in range(0, spec.samples, spec.chunk_size)]
+
+
+def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress=None):
+    """Run the sweep and write ``output`` (``.csv`` or ``.nc``); returns a DataFrame.
+
+    ``scheduler``: a Dask scheduler address (``tcp://host:port``) to run the chunks on
+    a cluster; in process otherwise.  ``progress(done, total)`` is called per chunk.
+    """
+    import pandas as pd
+
+    out = Path(output)
+    if out.suffix.lower() not in (".csv", ".nc"):
+        raise InerterValueError(f"output {str(out)!r} must end in .csv or .nc.")
+    parts = out.with_name(out.name + ".parts")
+    parts.mkdir(parents=True, exist_ok=True)
+    meta = parts / "spec.json"
+    fp = spec.fingerprint()
+    if meta.exists():
+        old = json.loads(meta.read_text()).get("fingerprint")
+        if old != fp:
+            raise InerterValueError(f"{parts} holds chunks of a different sweep; remove it or "
+                                    "use another output name.")
+    else:
+        with atomic_path(meta) as tmp:
+            tmp.write_text(json.dumps({"fingerprint": fp, "spec": asdict(spec)}, default=list))
+    chunks = _chunks(spec)
+    todo = [c for c in chunks if not (parts / f"chunk_{c[0]:09d}.npz").exists()]
+    done = len(chunks) - len(todo)
+    if progress:
+        progress(done, len(chunks))
+
+    def save(c, res):
+        with atomic_path(parts / f"chunk_{c[0]:09d}.npz", suffix=".npz") as tmp:
+            np.savez(tmp, **res)
+
+    t0 = time.perf_counter()
+    if scheduler:
+        try:
+            from distributed import Client, as_completed
+        except ImportError:  # pragma: no cover
+            raise InerterValueError("a --scheduler needs dask.distributed (pip install 'dask[distributed]').") from None
+        try:
+            client = Client(scheduler, timeout="5s")
+        except (OSError, TimeoutError) as exc:
+            raise InerterValueError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}.") from None
+        try:
+            futs = {client.submit(run_chunk, spec, a, b, pure=False): (a, b) for a, b in todo}
+            for fut in as_completed(futs):
+                save(futs[fut], fut.result())
+                done += 1
+                if progress:
+                    progress(done, len(chunks))
+        finally:
+            client.close()
+    else:
+        for c in todo:
+            save(c, run_chunk(spec, *c))
+            done += 1
+            if progress:
+                progress(done, len(chunks))
+    wall = time.perf_counter() - t0
+    # assemble in sample order
+    res = {k: [] for k in RESULTS}
+    for a, _ in chunks:
+        with np.load(parts / f"chunk_{a:09d}.npz") as z:
+            for k in RESULTS:
+                res[k].append(z[k])
+    vals = samples(spec)
+    cols = {PARAMETERS[n][0]: vals[n] for n in sorted(vals)}
+    df = pd.DataFrame({"sample": np.arange(spec.samples), **cols,
+                       **{k: np.concatenate(v) for k, v in res.items()}})
+    if out.suffix.lower() == ".csv":
+        write_csv(df, out, float_format="%.10g")
+    else:
+        _write_netcdf(df, spec, out)
+    for f in parts.iterdir():
+        f.unlink()
+    parts.rmdir()
+    df.attrs["wall_time_s"] = wall
+    return df
+
+
+def _write_netcdf(df, spec, path):
+    import xarray as xr
+
+    ds = xr.Dataset(
+        {k: ("sample", df[k].to_numpy(), {"units": u}) for k, u in RESULTS.items()},
+        coords={"sample": df["sample"].to_numpy(),
+                **{PARAMETERS[n][0]: ("sample", df[PARAMETERS[n][0]].to_numpy(),
+                                      {"units": PARAMETERS[n][1]}) for n in sorted(spec.ranges)}},
+        attrs={"title": "inerter rig sweep", "design": spec.design, "seed": spec.seed,
+               "duration_s": spec.duration, "model": spec.model,
+               "results": "over the last full excitation cycle"},
+    )
+    with atomic_path(path, suffix=".nc") as tmp:
+        ds.to_netcdf(tmp, engine="scipy")
+
+
+def load_config(path) -> dict:
+    """Read the ``[sweep]`` table of a TOML file, strictly (unknown keys are errors)."""
+    import tomllib
+
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise InerterValueError(f"{p}: no such file.") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InerterValueError(f"{p}: not valid TOML ({exc}).") from None
+    if set(data) != {"sweep"}:
+        extra = sorted(set(data) - {"sweep"})
+        raise InerterValueError(f"{p}: expected one [sweep] table" + (f", found {extra}" if extra else "") + ".")
+    sw = dict(data["sweep"])
+    allowed = set(PARAMETERS) | {"samples", "duration", "seed", "design", "scheduler", "output",
+                                 "chunk_size", "model"}
+    unknown = sorted(set(sw) - allowed)
+    if unknown:
+        raise InerterValueError(f"{p}: unknown key(s) in [sweep]: {unknown}.")
+    return sw
