@@ -41,6 +41,33 @@ class CompiledSystem:
     forces: np.ndarray = field(repr=False)
     kdata: np.ndarray = field(repr=False)
     kindex: np.ndarray = field(repr=False)
+    group_of: np.ndarray = field(repr=False, default=None)  # friction element -> kernel element
+    group_sign: np.ndarray = field(repr=False, default=None)  # its orientation in the group
+
+    @property
+    def n_groups(self) -> int:
+        """Kernel friction elements: parallel friction elements act as one."""
+        return int(self.group_of.max()) + 1 if self.group_of.size else 0
+
+    def kernel_bounds(self, bounds) -> np.ndarray:
+        """Bounds of the kernel elements from the bounds of the network's friction elements."""
+        return np.bincount(self.group_of, weights=bounds, minlength=self.n_groups).astype(float)
+
+    def split(self, phi_k, modes_k, bounds):
+        """Forces and modes of the network's friction elements from the kernel's.
+
+        Parallel elements stick and slip together; the group's force is shared in
+        proportion to the bounds (while sticking the split is statically indeterminate
+        and this is the convention).  ``bounds`` is per element, ``(n, nfric)`` or
+        ``(nfric,)``.
+        """
+        bounds = np.asarray(bounds, dtype=float)
+        gb = np.zeros(bounds.shape[:-1] + (self.n_groups,))
+        for e, g in enumerate(self.group_of):
+            gb[..., g] += bounds[..., e]
+        g = self.group_of
+        share = np.divide(bounds, gb[..., g], out=np.zeros_like(bounds), where=gb[..., g] > 0)
+        return self.group_sign * share * phi_k[..., g], self.group_sign * modes_k[..., g]
 
     @property
     def coords(self) -> tuple:
@@ -104,7 +131,20 @@ def compile_network(net: Network) -> CompiledSystem:
             K += el.k * np.outer(g, g)
     fric = net.elements_of(Friction)
     acts = net.elements_of(ForceElement)
-    G = np.array([_incidence(e, index, n) for e in fric]).reshape(len(fric), n).T
+    # parallel friction elements (same two nodes) stick and slip together: one kernel
+    # element each, else their stick constraints would be redundant
+    groups: dict = {}
+    group_of = np.zeros(len(fric), dtype=np.int64)
+    group_sign = np.ones(len(fric))
+    leaders = []
+    for e, el in enumerate(fric):
+        key = frozenset((el.i, el.j))
+        if key not in groups:
+            groups[key] = len(leaders)
+            leaders.append(el)
+        group_of[e] = groups[key]
+        group_sign[e] = 1.0 if leaders[groups[key]].i == el.i else -1.0
+    G = np.array([_incidence(e, index, n) for e in leaders]).reshape(len(leaders), n).T
     U = np.array([_incidence(e, index, n) for e in acts]).reshape(len(acts), n).T
 
     Mff = M[:nf, :nf]
@@ -126,7 +166,8 @@ def compile_network(net: Network) -> CompiledSystem:
     Gf, Gp = G[:nf], G[nf:]
     MinvG = Minv @ Gf
     Del = Gf.T @ MinvG
-    kin = np.array([1 if np.all(Gf[:, e] == 0) else 0 for e in range(len(fric))], dtype=np.int64)
+    kin = np.array([1 if np.all(Gf[:, e] == 0) else 0 for e in range(len(leaders))],
+                   dtype=np.int64)
 
     # sources
     tables = []
@@ -201,4 +242,6 @@ def compile_network(net: Network) -> CompiledSystem:
         forces=np.array([e.force for e in acts], dtype=float),
         kdata=kdata,
         kindex=kindex,
+        group_of=group_of,
+        group_sign=group_sign,
     )

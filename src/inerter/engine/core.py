@@ -281,6 +281,7 @@ def _driven_kinematics(sys: CompiledSystem, t):
 
 
 def _finish(sys, t, X, V, Acc, PHI, MODES, EN, BOUNDS, UHIST, counters, wall) -> SimulationResult:
+    PHI, MODES = sys.split(PHI, MODES, BOUNDS)
     xd, vd, ad = _driven_kinematics(sys, t)
     x = np.hstack([X, xd])
     v = np.hstack([V, vd])
@@ -418,12 +419,13 @@ def simulate(
     y = _initial_state(sys, x0, v0)
     nf = sys.n_free
     nfr = len(sys.friction)
+    ng = sys.n_groups
     nu = len(sys.actuators)
     X = np.zeros((n_out + 1, nf))
     V = np.zeros((n_out + 1, nf))
     Acc = np.zeros((n_out + 1, nf))
-    PHI = np.zeros((n_out + 1, nfr))
-    MODES = np.zeros((n_out + 1, nfr), dtype=np.int64)
+    PHI = np.zeros((n_out + 1, ng))
+    MODES = np.zeros((n_out + 1, ng), dtype=np.int64)
     EN = np.zeros((n_out + 1, _k.N_ENERGY))
     BOUNDS = np.zeros((n_out + 1, nfr))
     UHIST = np.zeros((n_out + 1, nu))
@@ -431,13 +433,14 @@ def simulate(
         np.zeros((1, nf)),
         np.zeros((1, nf)),
         np.zeros((1, nf)),
-        np.zeros((1, nfr)),
-        np.zeros((1, nfr), dtype=np.int64),
+        np.zeros((1, ng)),
+        np.zeros((1, ng), dtype=np.int64),
         np.zeros((1, _k.N_ENERGY)),
     )
     # initial modes: slip in the direction of motion, 0 (to be resolved) at rest
-    mode = np.zeros(nfr, dtype=np.int64)
+    mode = np.zeros(ng, dtype=np.int64)
     bounds = sys.bounds.copy()
+    kb = sys.kernel_bounds(bounds)
     uforce = sys.forces.copy()
     counters = np.zeros(4, dtype=np.int64)
     n_steps_total = n_out * substeps
@@ -463,7 +466,7 @@ def simulate(
         if controller is not None:
             if not probe_ready:
                 # state at t0 for the very first sample
-                _k.run_segment(sys.kdata, sys.kindex, bounds, uforce, A, B, C, float(t0), h,
+                _k.run_segment(sys.kdata, sys.kindex, kb, uforce, A, B, C, float(t0), h,
                                0, 0, substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters,
                                False, *probe)
                 probe_ready = True
@@ -475,16 +478,18 @@ def simulate(
                 _x=np.concatenate([probe[0][0], xd]),
                 _v=np.concatenate([probe[1][0], vd]),
                 _a=np.concatenate([probe[2][0], ad]),
-                friction_force={n: float(probe[3][0, k]) for k, n in enumerate(sys.friction)},
+                friction_force=dict(zip(sys.friction, map(float, sys.split(
+                    probe[3][0], probe[4][0], bounds)[0]))),
                 actuator_force={n: float(uforce[k]) for k, n in enumerate(sys.actuators)},
             )
             _apply_command(sys, controller(meas), bounds, uforce)
+            kb = sys.kernel_bounds(bounds)
         k0 = (i0 + substeps - 1) // substeps
         last = i1 == n_steps_total
         k1 = i1 // substeps + 1 if last else (i1 + substeps - 1) // substeps
         BOUNDS[k0:k1] = bounds
         UHIST[k0:k1] = uforce
-        _k.run_segment(sys.kdata, sys.kindex, bounds, uforce, A, B, C, float(t0), h, i0, i1,
+        _k.run_segment(sys.kdata, sys.kindex, kb, uforce, A, B, C, float(t0), h, i0, i1,
                        substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters, last, *probe)
         if counters[2] in (_k.STATUS_ZENO, _k.STATUS_NONFINITE):
             break
@@ -503,7 +508,7 @@ def _init_modes(sys: CompiledSystem, y, mode, t0):
     Gf = sys.mats[_k.I_GF]
     Gp = sys.mats[_k.I_GP]
     vp = np.array([float(sys.network.prescribed[d].evaluate(t0)[1]) for d in sys.driven])
-    for e in range(len(sys.friction)):
+    for e in range(sys.n_groups):
         w = float(Gf[:, e] @ y[nf:2 * nf]) + (float(Gp[:, e] @ vp) if vp.size else 0.0)
         mode[e] = 1 if w > 0 else (-1 if w < 0 else 0)
 
@@ -536,6 +541,7 @@ def simulate_batch(
             and np.array_equal(s.src_kind, ref.src_kind)
             and np.array_equal(s.fsrc_kind, ref.fsrc_kind)
             and np.array_equal(s.kinematic, ref.kinematic)
+            and np.array_equal(s.group_of, ref.group_of)
             and all(a.shape == b.shape for a, b in zip(s.mats, ref.mats))
         )
         if not same:
@@ -552,21 +558,22 @@ def simulate_batch(
     for r, s in enumerate(syss):
         P2[r, : s.kdata.size] = s.kdata
     IX2 = np.ascontiguousarray(np.stack([s.kindex for s in syss]))
-    bounds2 = np.ascontiguousarray(np.stack([s.bounds for s in syss]))
+    bounds2 = np.ascontiguousarray(np.stack([s.kernel_bounds(s.bounds) for s in syss]))
+    ng = ref.n_groups
     uforce2 = np.ascontiguousarray(np.stack([s.forces for s in syss]))
     y2 = np.zeros((nb, 2 * nf + _k.N_ENERGY))
-    mode2 = np.zeros((nb, nfr), dtype=np.int64)
+    mode2 = np.zeros((nb, ng), dtype=np.int64)
     for r, s in enumerate(syss):
         _init_modes(s, y2[r], mode2[r], t0)
     X = np.zeros((nb, n_out + 1, nf))
     V = np.zeros_like(X)
     Acc = np.zeros_like(X)
-    PHI = np.zeros((nb, n_out + 1, nfr))
-    MODES = np.zeros((nb, n_out + 1, nfr), dtype=np.int64)
+    PHI = np.zeros((nb, n_out + 1, ng))
+    MODES = np.zeros((nb, n_out + 1, ng), dtype=np.int64)
     EN = np.zeros((nb, n_out + 1, _k.N_ENERGY))
     counters = np.zeros((nb, 4), dtype=np.int64)
     probes = (np.zeros((nb, 1, nf)), np.zeros((nb, 1, nf)), np.zeros((nb, 1, nf)),
-              np.zeros((nb, 1, nfr)), np.zeros((nb, 1, nfr), dtype=np.int64),
+              np.zeros((nb, 1, ng)), np.zeros((nb, 1, ng), dtype=np.int64),
               np.zeros((nb, 1, _k.N_ENERGY)))
     start = _time.perf_counter()
     _k.run_batch(P2, IX2, bounds2, uforce2, A, B, C, float(t0), h, n_out * substeps, substeps,
