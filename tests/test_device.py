@@ -441,7 +441,7 @@ def test_tabulated_validation(h, t, pattern):
     "field", ["turns", "resistance", "inductance", "gap_path_length", "max_current"]
 )
 def test_coil_validation(field):
-    with pytest.raises(InerterValueError, match=rf"`{field}` must be positive and finite, got"):
+    with pytest.raises(InerterValueError, match=rf"`{field}` must be positive, got"):
         dataclasses.replace(PROTOTYPE_COIL, **{field: 0.0})
     with pytest.raises(InerterValueError, match=rf"`{field}`"):
         dataclasses.replace(PROTOTYPE_COIL, **{field: -1.0})

@@ -19,36 +19,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from numbers import Real
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import lfilter
 
-from inerter._errors import InerterTypeError, InerterValueError
+from inerter._errors import InerterValueError
+
+from ._checks import positive as _positive, result as _result
 
 __all__ = ["Coil"]
 
 
-def _fmt(value: Any) -> str:
-    if isinstance(value, Real) and not isinstance(value, bool):
-        return repr(float(value))
-    return repr(value)
 
 
-def _positive(name: str, value: Any) -> float:
-    """Return ``value`` as a positive finite float or raise naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise InerterTypeError(f"`{name}` must be a real number, got {value!r}.")
-    out = float(value)
-    if not (math.isfinite(out) and out > 0.0):
-        raise InerterValueError(f"`{name}` must be positive and finite, got {_fmt(value)}.")
-    return out
 
 
-def _result(out: NDArray[np.float64]) -> float | NDArray[np.float64]:
-    return float(out) if out.ndim == 0 else out
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -93,7 +79,7 @@ class Coil:
     ...      max_current=1.0)
     Traceback (most recent call last):
     ...
-    inerter._errors.InerterValueError: `resistance` must be positive and finite, got -1.0.
+    inerter._errors.InerterValueError: `resistance` must be positive, got -1.0.
     """
 
     turns: float

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -44,6 +43,8 @@ from numpy.typing import ArrayLike, NDArray
 from inerter._errors import InerterTypeError, InerterValueError
 from inerter.coil import Coil
 from inerter.fluid import MRF_132DG, MRFluid
+
+from ._checks import fmt as _fmt, real as _real, result as _result
 
 __all__ = ["SAIDevice", "PROTOTYPE", "PROTOTYPE_COIL"]
 
@@ -67,23 +68,10 @@ _PROTOTYPE_EXTRA_INERTIA = _TARGET_INERTANCE / (2.0 * math.pi / 0.010) ** 2 - _d
 )
 
 
-def _fmt(value: Any) -> str:
-    if isinstance(value, Real) and not isinstance(value, bool):
-        return repr(float(value))
-    return repr(value)
 
 
-def _real(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise InerterTypeError(f"`{name}` must be a real number, got {value!r}.")
-    out = float(value)
-    if not math.isfinite(out):
-        raise InerterValueError(f"`{name}` must be finite, got {_fmt(value)}.")
-    return out
 
 
-def _result(out: NDArray[np.float64]) -> float | NDArray[np.float64]:
-    return float(out) if out.ndim == 0 else out
 
 
 @dataclass(frozen=True, kw_only=True)

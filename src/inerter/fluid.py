@@ -46,8 +46,6 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass, field
-from numbers import Real
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,6 +53,8 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
 
 from inerter._errors import InerterTypeError, InerterValueError
+
+from ._checks import fmt as _fmt, positive as _positive, real as _real, result as _result
 
 __all__ = ["MRFluid", "CarlsonFluid", "TabulatedFluid", "MRF_132DG"]
 
@@ -64,33 +64,12 @@ _CARLSON_EXPONENT = 1.5239
 _CARLSON_FIELD_SCALE = 6.33e-6  # m/A
 
 
-def _fmt(value: Any) -> str:
-    """Format a value for an error message (floats as Python floats)."""
-    if isinstance(value, Real) and not isinstance(value, bool):
-        return repr(float(value))
-    return repr(value)
 
 
-def _real(name: str, value: Any) -> float:
-    """Return ``value`` as a finite float or raise naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise InerterTypeError(f"`{name}` must be a real number, got {value!r}.")
-    out = float(value)
-    if not math.isfinite(out):
-        raise InerterValueError(f"`{name}` must be finite, got {_fmt(value)}.")
-    return out
 
 
-def _positive(name: str, value: Any) -> float:
-    out = _real(name, value)
-    if not out > 0.0:
-        raise InerterValueError(f"`{name}` must be positive, got {_fmt(value)}.")
-    return out
 
 
-def _result(out: NDArray[np.float64]) -> float | NDArray[np.float64]:
-    """Return a Python float for a 0-d result, the array otherwise."""
-    return float(out) if out.ndim == 0 else out
 
 
 class MRFluid(abc.ABC):
