@@ -9,6 +9,8 @@
 * identification: the joint fit of four 4-cycle records (a slow friction record and three
   at 0.5–1 Hz, 1 kHz sampling) with the engine, and the same fit with the model evaluated
   by ``solve_ivp`` with events.
+* ride: the quarter car on a class C road, 60 s at 0 A and 5 s under skyhook, against the
+  same car in ``solve_ivp`` with events (the skyhook loop held per 1 ms sample).
 
 Quote the ratios, not the seconds.  Usage: ``python benchmarks/bench_systems.py``.
 """
@@ -168,15 +170,106 @@ def bench_identification():
         ("least_squares over solve_ivp + events", t_s, ks_err_s)]
 
 
+def _scipy_quarter_car(car, road_t, road_z, t_end, law=None, period=1e-3):
+    """The quarter car with the ideal SAI in solve_ivp with events; ``law(t, y) -> T_d``
+    runs as a zero-order-held controller (per sample solve_ivp calls), None = 0 A."""
+    from scipy.interpolate import CubicSpline
+
+    sp = CubicSpline(road_t, road_z)
+    spv = sp.derivative()
+    mb, mw, k, c, kt = car.sprung_mass, car.unsprung_mass, car.stiffness, car.damping, car.tyre_stiffness
+    b, f0 = car.sai.inertance, car.sai.friction
+    M = np.array([[mb + b, -b], [-b, mw + b]])
+    Mi = np.linalg.inv(M)
+
+    def slip_rhs(t, y, s, F):
+        zb, vb, zw, vw = y
+        x1, dv = zb - zw, vb - vw
+        fb = -k * x1 - c * dv - s * F
+        fw = k * x1 + c * dv + s * F - kt * (zw - sp(t))
+        ab, aw = Mi @ np.array([fb, fw])
+        return [vb, ab, vw, aw]
+
+    def stick_acc(t, y):
+        zb, vb, zw, vw = y
+        a = -kt * (zw - sp(t)) / (mb + mw)
+        phi = -k * (zb - zw) - mb * a
+        return a, phi
+
+    y = np.zeros(4)
+    mode = 0
+    t = 0.0
+    out_t, out_ab = [], []
+    steps = [t_end] if law is None else list(np.arange(period, t_end + 0.5 * period, period))
+    F = f0
+    for t1 in steps:
+        if law is not None:
+            F = f0 + min(max(law(t, y) * np.sign(y[1] - y[3]) - f0, 0.0), car.f_max)
+        while t < t1 - 1e-13:
+            if mode == 0:
+                a, phi = stick_acc(t, y)
+                if abs(phi) >= F:
+                    mode = 1 if phi > 0 else -1
+                    continue
+
+                def rhs(tt, yy):
+                    a_, _ = stick_acc(tt, yy)
+                    return [yy[1], a_, yy[3], a_]
+
+                def ev(tt, yy):
+                    return F - abs(stick_acc(tt, yy)[1])
+                ev.terminal, ev.direction = True, -1
+                sol = solve_ivp(rhs, (t, t1), y, events=ev, rtol=1e-9, atol=1e-12, method="DOP853",
+                                dense_output=True)
+            else:
+                def ev(tt, yy, s_, F_):
+                    return yy[1] - yy[3]
+                ev.terminal, ev.direction = True, -mode
+                sol = solve_ivp(slip_rhs, (t, t1), y, args=(mode, F), events=ev, rtol=1e-9,
+                                atol=1e-12, method="DOP853", dense_output=True)
+            t, y = sol.t[-1], sol.y[:, -1].copy()
+            if sol.status == 1:
+                if mode != 0:
+                    v = ((mb + b) * y[1] + (mw + b) * y[3] - b * (y[1] + y[3])) / (mb + mw)
+                    y[1] = y[3] = v
+                    _, phi = stick_acc(t, y)
+                    mode = 0 if abs(phi) < F else -mode
+                else:
+                    mode = 1 if stick_acc(t, y)[1] > 0 else -1
+        out_t.append(t)
+    return y
+
+
+def bench_ride():
+    from inerter.ride import QuarterCar, run_ride
+    from inerter.excitation import iso8608_road
+
+    car = QuarterCar()
+    rows = []
+    for controller, T in (("passive", 60.0), ("skyhook", 5.0)):
+        prof = iso8608_road("C", length=max(1000.0, 20 * T), seed=1)
+        sig = prof.signal(20.0, T, 1e-3)
+        run_ride(car, controller=controller, duration=T, road=sig)
+        t_in, r = timed(lambda: run_ride(car, controller=controller, duration=T, road=sig), 1)
+        law = None if controller == "passive" else (lambda t, y: 2500.0 * y[1])
+        t_s, y = timed(lambda: _scipy_quarter_car(car, sig.time, sig.values, T, law), 1)
+        zb_in = r.result.node("body")[0][-1]
+        err = abs(zb_in - y[0]) / np.max(np.abs(r.result.node("body")[0]))
+        rows.append((f"inerter, {controller}, {T:g} s", t_in, 0.0))
+        rows.append((f"solve_ivp DOP853 + events, {controller}, {T:g} s (final body error)", t_s, err))
+    return "quarter car, class C, 20 m/s", rows
+
+
 def main():
-    for bench in (bench_isolation, bench_tracking, bench_identification):
+    for bench in (bench_isolation, bench_tracking, bench_identification, bench_ride):
         title, rows = bench()
-        base = rows[0][1]
         print(f"\n{title}")
-        print(f"  {'solver':52s} {'time ratio':>11s} {'rel. error':>11s}")
+        print(f"  {'solver':64s} {'time ratio':>11s} {'rel. error':>11s}")
+        base = rows[0][1]
         for name, t, e in rows:
-            print(f"  {name:52s} {t / base:10.1f}x {e:11.2e}")
-        print(f"  (inerter: {base:.3f} s on this machine)")
+            if name.startswith("inerter"):
+                base = t
+            print(f"  {name:64s} {t / base:10.1f}x {e:11.2e}")
 
 
 if __name__ == "__main__":

@@ -489,8 +489,7 @@ def road(road_class, speed, duration, seed, dt, contact_length, output, plot):
 
     prof = iso8608_road(road_class, length=max(1000.0, speed * duration), seed=seed,
                         contact_length=contact_length)
-    t = np.arange(0.0, duration + 0.5 * dt, dt)
-    z = prof.height(speed * t)
+    t, z = prof.time_series(speed, duration, dt)
     write_csv(pd.DataFrame({"time_s": t, "road_m": z, "distance_m": speed * t}), output)
     if plot:
         from .plotting import road_figure

@@ -277,6 +277,25 @@ class RoadProfile:
     amplitude: np.ndarray = field(repr=False)
     phase: np.ndarray = field(repr=False)
     road_class: str = ""
+    length: float | None = None  # the period [m] when n lies on the grid k/length
+
+    def _on_grid(self, dx: float, npts: int):
+        """Heights at ``j·dx`` (j < npts) by one inverse FFT, when the components lie on
+        the grid ``k/length`` and ``length/dx`` is a whole number; else None."""
+        if not self.length:
+            return None
+        N = self.length / dx
+        if abs(N - round(N)) > 1e-9 * N:
+            return None
+        N = int(round(N))
+        k = self.n * self.length
+        ki = np.round(k).astype(np.int64)
+        if np.max(np.abs(k - ki)) > 1e-6 or ki.max() >= N // 2:
+            return None
+        spec = np.zeros(N // 2 + 1, dtype=complex)
+        np.add.at(spec, ki, 0.5 * N * self.amplitude * np.exp(1j * self.phase))
+        period = np.fft.irfft(spec, N)
+        return period[np.arange(npts) % N]
 
     def height(self, x):
         """Profile height [m] at distance ``x`` [m] (vectorised, chunked)."""
@@ -289,12 +308,19 @@ class RoadProfile:
             out[i:i + step] = np.cos(2 * np.pi * np.outer(xs, self.n) + self.phase) @ self.amplitude
         return out.reshape(x.shape)
 
-    def signal(self, speed: float, duration: float, dt: float = 1e-3) -> "Recorded":
-        """The profile under a wheel at ``speed`` [m/s], as a :class:`Recorded` signal."""
+    def time_series(self, speed: float, duration: float, dt: float = 1e-3):
+        """Times [s] and heights [m] under a wheel at ``speed`` [m/s], every ``dt``."""
         if not speed > 0:
             raise InerterValueError(f"`speed` must be positive, got {speed!r}.")
-        t = np.arange(0.0, duration + 2 * dt, dt)
-        return Recorded(t, self.height(speed * t))
+        t = np.arange(0.0, duration + 0.5 * dt, dt)
+        z = self._on_grid(speed * dt, t.size)
+        return t, (self.height(speed * t) if z is None else z)
+
+    def signal(self, speed: float, duration: float, dt: float = 1e-3) -> "Recorded":
+        """The profile under a wheel at ``speed`` [m/s], as a :class:`Recorded` signal
+        (one sample beyond ``duration``)."""
+        t, z = self.time_series(speed, duration + dt, dt)
+        return Recorded(t, z)
 
 
 def iso8608_road(road_class: str = "C", *, length: float = 1000.0, seed: int = 0,
@@ -322,7 +348,8 @@ def iso8608_road(road_class: str = "C", *, length: float = 1000.0, seed: int = 0
     if contact_length:
         amp = amp / np.sqrt(1 + (n * math.pi * contact_length) ** 2)
     ph = np.random.default_rng(seed).uniform(0, 2 * np.pi, n.size)
-    return RoadProfile(n, amp, ph, key)
+    on_grid = n_components is None or n_components >= n.size
+    return RoadProfile(n, amp, ph, key, length if on_grid else None)
 
 
 def bump(x, *, height: float = 0.05, length: float = 1.0, start: float = 0.0):

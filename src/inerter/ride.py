@@ -228,7 +228,8 @@ class RideResult:
 def run_ride(car: QuarterCar | None = None, *, controller: str = "passive", road_class: str = "C",
              speed: float = 20.0, duration: float = 60.0, seed: int = 1, dt: float = 1e-3,
              transient: float = 2.0, road=None, **law) -> RideResult:
-    """Drive the quarter car over an ISO 8608 road (or ``road``, a RoadProfile).
+    """Drive the quarter car over an ISO 8608 road (or ``road``: a RoadProfile, or a
+    ready displacement Signal of time).
 
     ``controller="none"`` removes the SAI (conventional suspension); ``"passive"`` is
     the SAI at 0 A.  Metrics exclude the first ``transient`` seconds.
@@ -238,9 +239,14 @@ def run_ride(car: QuarterCar | None = None, *, controller: str = "passive", road
         car = replace(car, sai=None)
     if not speed > 0:
         raise InerterValueError(f"`speed` must be positive, got {speed!r}.")
-    prof = road if road is not None else iso8608_road(road_class, length=max(1000.0, speed * duration),
-                                                      seed=seed)
-    sig = prof.signal(speed, duration, dt)
+    from .excitation import Signal
+
+    if isinstance(road, Signal):
+        sig = road
+    else:
+        prof = road if road is not None else iso8608_road(
+            road_class, length=max(1000.0, speed * duration), seed=seed)
+        sig = prof.signal(speed, duration, dt)
     ctrl = make_controller(controller, car, **law)
     res = simulate(quarter_car_network(car, sig), duration=duration, dt=dt, controller=ctrl)
     return RideResult(car, controller, res, transient)
