@@ -15,14 +15,19 @@ def test_reproduce_writes_report_and_figures(tmp_path):
     lines = []
     path = reproduce(tmp_path / "rep", progress=lines.append)
     text = path.read_text()
-    assert len(lines) == len(RIG_CASES)
+    for case in RIG_CASES:
+        assert any(f"Fig. {case.figure}:" in ln for ln in lines)
+    assert len(lines) == len(RIG_CASES) + 4  # tracking, isolation, ride, identification
     for case in RIG_CASES:
         png = tmp_path / "rep" / f"fig{case.figure}.png"
         assert png.stat().st_size > 10_000
         assert f"| {case.figure} |" in text
-    assert (tmp_path / "rep" / "fig8.png").exists()
+    for name in ("fig8", "fig9-0N", "fig9-50N", "fig12", "fig14", "ride", "identification"):
+        assert (tmp_path / "rep" / f"{name}.png").stat().st_size > 10_000
     # the statements the physics of eq. 6/7 must reproduce
-    for claim in ("Force rises with current", "grows with frequency", "√(k_s/b)/2π"):
+    for claim in ("Force rises with current", "grows with frequency", "√(k_s/b)/2π",
+                  "over 4 times smaller", "10 N of friction", "follows b* continuously",
+                  "segmented"):
         row = next(l for l in text.splitlines() if claim in l)
         assert row.rstrip().endswith("| reproduced |"), row
 

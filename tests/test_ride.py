@@ -75,8 +75,9 @@ def test_comfort_measures_of_a_sine():
 @pytest.mark.parametrize("road_class,seed", [("A", 1), ("C", 2), ("C", 3), ("E", 4), ("H", 5)])
 def test_road_psd_matches_the_class_level(road_class, seed):
     prof = iso8608_road(road_class, length=2000.0, seed=seed)
-    x = np.arange(0, 2000.0, 0.05)
-    z = prof.height(x)
+    _, z = prof.time_series(1.0, 2000.0 - 0.05, 0.05)  # heights every 5 cm
+    x = np.arange(z.size) * 0.05
+    np.testing.assert_allclose(z[:200], prof.height(x[:200]), atol=1e-12)
     f, P = welch(z, fs=20.0, nperseg=4096)
     f, P = f[1:], P[1:]
     level = ISO8608_CLASSES[road_class] * (f / 0.1) ** -2.0
