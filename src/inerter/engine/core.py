@@ -280,6 +280,15 @@ def _driven_kinematics(sys: CompiledSystem, t):
     return tuple(np.column_stack([o[i] for o in out]) for i in range(3))
 
 
+def _quadratic(z, Q):
+    """``einsum("ti,ij,tj->t", z, Q, z)``, term by term in einsum's order (so bitwise the
+    same), skipping zero entries of ``Q``: several times faster for small networks."""
+    acc = np.zeros(z.shape[0])
+    for i, j in zip(*np.nonzero(Q)):
+        acc = acc + z[:, i] * Q[i, j] * z[:, j]
+    return acc
+
+
 def _finish(sys, t, X, V, Acc, PHI, MODES, EN, BOUNDS, UHIST, counters, wall) -> SimulationResult:
     PHI, MODES = sys.split(PHI, MODES, BOUNDS)
     xd, vd, ad = _driven_kinematics(sys, t)
@@ -308,9 +317,7 @@ def _finish(sys, t, X, V, Acc, PHI, MODES, EN, BOUNDS, UHIST, counters, wall) ->
             forces[el.name] = PHI[:, sys.friction.index(el.name)].copy()
         elif isinstance(el, ForceElement):
             forces[el.name] = UHIST[:, sys.actuators.index(el.name)].copy()
-    stored = 0.5 * np.einsum("ti,ij,tj->t", v, sys.M, v) + 0.5 * np.einsum(
-        "ti,ij,tj->t", x, sys.K, x
-    )
+    stored = 0.5 * _quadratic(v, sys.M) + 0.5 * _quadratic(x, sys.K)
     stored = stored - stored[0]
     energy = {
         "damping_J": EN[:, 0].copy(),
