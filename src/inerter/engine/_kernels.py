@@ -1000,8 +1000,11 @@ def resolve_modes(t, P, IX, IW, W, MT, SR, ZS, QS, KK, YB, TB, IU, counters):
                     wd += MT[I_GF, i, e] * QS[sc, 0, i]
                 for p in range(npr):
                     wd += MT[I_GP, p, e] * SR[sc, 2, p]
-                if me * wd < 0.0:
-                    dee = MT[I_DEL, e, e]
+                # a slipping element must accelerate along its direction; at a stick-slip
+                # boundary that acceleration is zero to round-off, so allow 1e-9 of what
+                # the bound itself produces (else both directions can fail by one ulp)
+                dee = MT[I_DEL, e, e]
+                if me * wd < -1e-9 * dee * W[oBND + e]:
                     viol += -me * wd / (dee * W[oBND + e]) if dee > 0 else 1.0
         if viol == 0.0:
             IW[IW_HAVE] = 0
@@ -1051,7 +1054,7 @@ def run_segment(P, IX, bounds, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mo
     nfs = IX[H_NFS]
     ny = 2 * nf + N_ENERGY
     d = max(max(max(nf, npr), max(nfr, nu)), max(nfs, 1))
-    iMODE, iS, iFULL, nIW, oBND, oUF, nW = _offsets(IX, ns)
+    iMODE, _, iFULL, nIW, oBND, oUF, nW = _offsets(IX, ns)
     IW = np.zeros(nIW, dtype=np.int64)
     W = np.zeros(nW)
     MT = np.zeros((N_MATS + 1, d, d))
