@@ -54,6 +54,11 @@ class Target:
         raise InerterValueError(f"target inertance must be B or START:END in kg, got {text!r}.")
 
     def __call__(self, t):
+        if isinstance(t, float):  # the controller's per-sample call
+            if self.end is None:
+                return float(self.start)
+            s = min(max((t - self.t0) / (self.t1 - self.t0), 0.0), 1.0)
+            return self.start + (self.end - self.start) * s
         if self.end is None:
             return np.full(np.shape(t), float(self.start)) if np.ndim(t) else float(self.start)
         s = np.clip((np.asarray(t, dtype=float) - self.t0) / (self.t1 - self.t0), 0.0, 1.0)

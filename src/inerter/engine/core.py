@@ -80,8 +80,21 @@ class Measurement:
     _x: np.ndarray = field(repr=False)
     _v: np.ndarray = field(repr=False)
     _a: np.ndarray = field(repr=False)
-    friction_force: dict = field(default_factory=dict)
+    _friction: tuple = field(repr=False, default=())  # (system, kernel phi, kernel modes, bounds)
     actuator_force: dict = field(default_factory=dict)
+    _memo: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def friction_force(self) -> dict:
+        """Force of each friction element [N] (tension, see :mod:`inerter.network`)."""
+        if "friction" not in self._memo:
+            if self._friction:
+                sys, phi, modes, bounds = self._friction
+                vals = sys.split(phi, modes, bounds)[0]
+                self._memo["friction"] = dict(zip(sys.friction, map(float, vals)))
+            else:
+                self._memo["friction"] = {}
+        return self._memo["friction"]
 
     def _get(self, arr, node):
         if node == GROUND:
@@ -105,7 +118,12 @@ class Measurement:
 
     def relative(self, i: str, j: str) -> tuple[float, float, float]:
         """Relative displacement, velocity and acceleration ``(i − j)``."""
-        return (self.x(i) - self.x(j), self.v(i) - self.v(j), self.a(i) - self.a(j))
+        key = (i, j)
+        out = self._memo.get(key)
+        if out is None:
+            out = (self.x(i) - self.x(j), self.v(i) - self.v(j), self.a(i) - self.a(j))
+            self._memo[key] = out
+        return out
 
 
 @dataclass(eq=False)
@@ -469,6 +487,8 @@ def simulate(
     start = _time.perf_counter()
     _init_modes(sys, y, mode, t0)
     probe_ready = False
+    driven_signals = [sys.network.prescribed[d] for d in sys.driven]
+    xd, vd, ad = (np.zeros(len(driven_signals)) for _ in range(3))
     for i0, i1 in segments:
         if controller is not None:
             if not probe_ready:
@@ -478,15 +498,15 @@ def simulate(
                                False, *probe)
                 probe_ready = True
             t_now = t0 + i0 * h
-            xd, vd, ad = (q[0] for q in _driven_kinematics(sys, np.array([t_now])))
+            for k, sig in enumerate(driven_signals):
+                xd[k], vd[k], ad[k] = sig.evaluate(t_now)
             meas = Measurement(
                 t=t_now,
                 _index=index,
                 _x=np.concatenate([probe[0][0], xd]),
                 _v=np.concatenate([probe[1][0], vd]),
                 _a=np.concatenate([probe[2][0], ad]),
-                friction_force=dict(zip(sys.friction, map(float, sys.split(
-                    probe[3][0], probe[4][0], bounds)[0]))),
+                _friction=(sys, probe[3][0].copy(), probe[4][0].copy(), bounds.copy()),
                 actuator_force={n: float(uforce[k]) for k, n in enumerate(sys.actuators)},
             )
             _apply_command(sys, controller(meas), bounds, uforce)
