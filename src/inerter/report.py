@@ -328,7 +328,12 @@ def _tracking_section(out: Path, device: SAIDevice, progress) -> list:
         ("A dissipative MR element cannot emulate an inerter alone: the compensator must supply power",
          f"net {tab['12']['compensator_net_supplied_J'].iloc[-1]:.1f} J in the last cycle "
          f"= MR {tab['12']['mr_absorbed_J'].iloc[-1]:.1f} J + friction "
-         f"{tab['12']['friction_absorbed_J'].iloc[-1]:.1f} J dissipated", True),
+         f"{tab['12']['friction_absorbed_J'].iloc[-1]:.1f} J dissipated",
+         bool(tab["12"]["mr_supplied_J"].max() == 0.0
+              and tab["12"]["compensator_net_supplied_J"].iloc[-1] > 0
+              and abs(tab["12"]["compensator_net_supplied_J"].iloc[-1]
+                      - tab["12"]["mr_absorbed_J"].iloc[-1] - tab["12"]["friction_absorbed_J"].iloc[-1])
+              < 0.05 * tab["12"]["compensator_net_supplied_J"].iloc[-1])),
     ]
     lines += ["", "| statement | reproduced numbers | verdict |", "|---|---|---|"]
     for text, numbers, ok in claims:
