@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+from dataclasses import replace
 import os
 import subprocess
 import sys
@@ -254,3 +255,19 @@ def test_fit_file_feeds_back_into_the_rig(tmp_path):
     p = subprocess.run([sys.executable, "-m", "inerter.cli", "rig", "--params", str(fp), "--current",
                         "0.7", "--output", str(out)], capture_output=True, text=True, timeout=300)
     assert p.returncode == 2 and "0.7" in p.stderr
+    # the other commands take the fit too: the isolator with the identified F_MR(0.5 A)
+    iso = tmp_path / "iso.csv"
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "isolate", "--params", str(fp),
+                        "--current", "0.5", "--model", "nonlinear", "--duration", "3", "--output",
+                        str(iso)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    from inerter.systems import IsolatorSetup, run_isolator
+
+    sai = replace(_sai(0.5), inertance=600.0)
+    ref_iso = run_isolator(IsolatorSetup(sai=sai), duration=3.0)
+    np.testing.assert_allclose(pd.read_csv(iso)["payload_acceleration_m_s2"],
+                               ref_iso.payload_acceleration, rtol=0, atol=1e-6)
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "track", "--params", str(fp),
+                        "--duration", "2", "--output", str(tmp_path / "tr.csv")],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr

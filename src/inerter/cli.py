@@ -181,8 +181,11 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
               help="Per-cycle CSV: target, fitted inertance, reachable fraction, energies.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Image of b' against b*, the forces and the compensator power.")
+@click.option("--params", type=click.Path(dir_okay=False), default=None,
+              help="Device parameters from a fit (inerter identify's fit.json): k_s, c_s, friction, b.")
 def track(target, amplitude, frequency, friction, inertance, compensator, model, f_max,
-          compensator_max, sample_rate, current_drive, duration, dt_out, output, summary, plot):
+          compensator_max, sample_rate, current_drive, duration, dt_out, output, summary, plot,
+          params):
     """Equivalent-inertance control (paper Figs. 9-12): make the SAI act as an inerter b*.
 
     The CSV has time_s, target_inertance_kg, relative_acceleration_m_s2,
@@ -201,6 +204,10 @@ def track(target, amplitude, frequency, friction, inertance, compensator, model,
     sai = SAIModel(inertance=inertance if inertance is not None else PROTOTYPE.inertance,
                    friction=friction, mr_force=0.0, screw_stiffness=PROTOTYPE.screw_stiffness,
                    screw_damping=PROTOTYPE.screw_damping, model=model)
+    if params is not None:
+        sai = replace(_apply_params(sai, params, None), mr_force=0.0)
+        if inertance is not None:
+            sai = replace(sai, inertance=inertance)
     setup = TrackSetup(target=tgt, amplitude=amplitude, frequency=frequency, sai=sai,
                        compensator=compensator, f_max=f_max, compensator_max=compensator_max,
                        sample_period=1.0 / sample_rate, current_drive=current_drive)
@@ -265,8 +272,11 @@ def _sdof_options(f):
 @click.option("--output", type=click.Path(dir_okay=False), required=True, help="CSV to write.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
               help="Image of the payload acceleration and the device force.")
+@click.option("--params", type=click.Path(dir_okay=False), default=None,
+              help="Device parameters from a fit (inerter identify's fit.json): k_s, c_s, friction, b, and F_MR for an identified --current.")
 def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, friction, current,
-            controller, target_inertance, compensator, model, duration, dt_out, output, plot):
+            controller, target_inertance, compensator, model, duration, dt_out, output, plot,
+            params):
     """The paper's SDOF isolator (eq. 10, Figs. 13-14) under a sinusoidal base motion.
 
     The CSV has time_s, base_displacement_m, payload_displacement_m,
@@ -287,6 +297,8 @@ def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, f
     sai = SAIModel(inertance=inertance, friction=friction, mr_force=mr,
                    screw_stiffness=PROTOTYPE.screw_stiffness,
                    screw_damping=PROTOTYPE.screw_damping, model=model)
+    if params is not None:
+        sai = _apply_params(sai, params, current)
     target = None
     if controller == "inertance":
         target = Target.parse(target_inertance if target_inertance is not None else str(inertance),
