@@ -54,6 +54,11 @@ class QuarterCar:
         inertance=10.0, friction=20.0, mr_force=0.0, model="ideal"))
     f_max: float = 1500.0
 
+    @property
+    def passive_damping(self) -> float:
+        """The passive damper in the car: ``damping`` beside the SAI, else the conventional one."""
+        return self.damping if self.sai is not None else self.conventional_damping
+
     def __post_init__(self):
         for name in ("sprung_mass", "unsprung_mass", "tyre_stiffness"):
             v = getattr(self, name)
@@ -75,7 +80,7 @@ def quarter_car_network(car: QuarterCar, road_signal) -> Network:
         net.add_damper("tyre_c", "wheel", "road", car.tyre_damping)
     if car.stiffness > 0:
         net.add_spring("k", "body", "wheel", car.stiffness)
-    c = car.damping if car.sai is not None else car.conventional_damping
+    c = car.passive_damping
     if c > 0:
         net.add_damper("c", "body", "wheel", c)
     if car.sai is not None:
@@ -92,7 +97,7 @@ def _linear_model(car: QuarterCar):
     b = car.sai.inertance if car.sai is not None else 0.0
     M = np.array([[car.sprung_mass + b, -b], [-b, car.unsprung_mass + b]])
     Mi = np.linalg.inv(M)
-    c = car.damping if car.sai is not None else car.conventional_damping
+    c = car.passive_damping
     k, kt, ct = car.stiffness, car.tyre_stiffness, car.tyre_damping
     # forces on (body, wheel) as rows of [x1, vb, x3, vw] and [T, vr]
     Fx = np.array([[-k, -c, 0.0, c], [k, c, -kt, -c - ct]])

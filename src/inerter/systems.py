@@ -32,6 +32,18 @@ __all__ = ["MODELS", "SAIModel", "sai_network", "RigSetup", "RigResult", "rig_ne
 MODELS = ("nonlinear", "ideal")
 
 
+def _coulomb_shares(result: SimulationResult, friction: float):
+    """MR and inherent-friction parts of the SAI's Coulomb element ``sai.friction``.
+
+    Its bound is ``f + F_MR`` (possibly changed by a controller); both parts act on the
+    same relative velocity, so its force is split in proportion to the bound history
+    (while sticking the split is static and this is the convention)."""
+    bound = result.bounds[:, result.friction.index("sai.friction")]
+    phi = result.forces["sai.friction"]
+    mr = np.where(bound > 0, (bound - friction) / np.where(bound > 0, bound, 1.0), 0.0)
+    return mr * phi, phi - mr * phi
+
+
 def _pos(name, value, allow_zero=True):
     try:
         value = float(value)
@@ -199,12 +211,8 @@ class RigResult:
     @property
     def mr_force(self) -> np.ndarray:
         """Controllable force F_MR [N]: the MR share of the Coulomb element plus the
-        viscous part.  While the element sticks the split between friction and MR is
-        static and taken proportional to the bounds."""
-        sai = self.setup.sai
-        phi = self.result.forces["sai.friction"]
-        share = sai.mr_force / sai.bound if sai.bound > 0 else 0.0
-        out = share * phi
+        viscous part (see :func:`_coulomb_shares`)."""
+        out = _coulomb_shares(self.result, self.setup.sai.friction)[0]
         if "sai.viscous" in self.result.forces:
             out = out + self.result.forces["sai.viscous"]
         return out
@@ -212,9 +220,7 @@ class RigResult:
     @property
     def friction_force(self) -> np.ndarray:
         """Inherent friction's share of the Coulomb element [N]."""
-        sai = self.setup.sai
-        share = sai.friction / sai.bound if sai.bound > 0 else 0.0
-        return share * self.result.forces["sai.friction"]
+        return _coulomb_shares(self.result, self.setup.sai.friction)[1]
 
     @property
     def mode(self) -> np.ndarray:
@@ -334,11 +340,7 @@ class TrackResult:
     @property
     def mr_force(self):
         """Signed MR share of the Coulomb element (its bound is f + u) [N]."""
-        k = self.result.friction.index("sai.friction")
-        bound = self.result.bounds[:, k]
-        f = self.setup.sai.friction
-        share = np.where(bound > 0, (bound - f) / np.where(bound > 0, bound, 1.0), 0.0)
-        return share * self.result.forces["sai.friction"]
+        return _coulomb_shares(self.result, self.setup.sai.friction)[0]
 
     @property
     def compensator_force(self):
