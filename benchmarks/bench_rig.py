@@ -96,10 +96,14 @@ def main(argv=None):
 
     rows = []
     net = rig_network()
-    simulate(net, duration=T_END)  # warm (compiled or loaded from cache)
-    t_in, r = best_of(lambda: simulate(net, duration=T_END), args.repeat)
-    rows.append(("inerter (DOP853 fixed 1 ms, exact events)", t_in, err(r.transmitted_force()),
-                 r.n_events))
+    simulate(net, duration=T_END, method="exact")  # warm (compiled or loaded from cache)
+    simulate(net, duration=T_END)
+    t_in, r = best_of(lambda: simulate(net, duration=T_END, method="exact"), args.repeat)
+    rows.append(("inerter exact (matrix exponential, 1 ms, exact events)", t_in,
+                 err(r.transmitted_force()), r.n_events))
+    t_rk, r_rk = best_of(lambda: simulate(net, duration=T_END), args.repeat)
+    rows.append(("inerter DOP853 fixed 1 ms, exact events", t_rk, err(r_rk.transmitted_force()),
+                 r_rk.n_events))
     for method in ("DOP853", "LSODA", "RK45"):
         for rtol, atol in ((1e-8, 1e-11), (1e-10, 1e-13)):
             t_s, s = best_of(
@@ -117,7 +121,7 @@ def main(argv=None):
         rows.append((f"scipy LSODA, tanh-smoothed friction eps {eps:g} m/s", t_s, err(s["force"]),
                      None))
 
-    eligible = [r_ for r_ in rows[1:] if r_[2] <= max(1e-6, rows[0][2]) and "smoothed" not in r_[0]]
+    eligible = [r_ for r_ in rows[2:] if r_[2] <= max(1e-6, rows[0][2]) and "smoothed" not in r_[0]]
     best_scipy = min(eligible, key=lambda r_: r_[1]) if eligible else None
     print(f"10-s rig, 1 Hz, 20 mm, f + F_MR = {CASE['bound']:.0f} N; reference peak {peak:.3f} N, "
           f"{ref['n_events']} events")

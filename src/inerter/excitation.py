@@ -127,7 +127,8 @@ class Sine(Signal):
         t = np.asarray(t, dtype=float)
         arg = self.omega * t + self.phase
         a, w = self.amplitude, self.omega
-        return self.offset + a * np.sin(arg), a * w * np.cos(arg), -a * w * w * np.sin(arg)
+        s = np.sin(arg)
+        return self.offset + a * s, a * w * np.cos(arg), -a * w * w * s
 
     def _kernel(self):
         return _k.SRC_SINE, _params(self.amplitude, self.omega, self.phase, self.offset), _EMPTY

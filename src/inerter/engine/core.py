@@ -279,12 +279,36 @@ def _initial_state(sys: CompiledSystem, x0, v0):
     return y
 
 
+def _exact_workspace(sys: CompiledSystem, h: float, n_lanes: int = 1):
+    """One-lane work arrays of the exact propagator, or a one-line error when the
+    network is outside it (sources other than constants and sines, kinematic friction)."""
+    from . import _exact as _ex
+
+    kinds = set(sys.src_kind.tolist()) | set(sys.fsrc_kind.tolist())
+    if not kinds <= set(_ex.supported_kinds()):
+        raise InerterValueError(
+            "method 'exact' needs every source to be a Constant, Sine or MultiSine; "
+            "use 'dop853' for ramps, recorded signals and roads."
+        )
+    if np.any(sys.kinematic):
+        raise InerterValueError(
+            "method 'exact' does not take friction elements between prescribed nodes only; "
+            "use 'dop853'."
+        )
+    P2 = np.ascontiguousarray(np.tile(sys.kdata, (n_lanes, 1)))
+    IX2 = np.ascontiguousarray(np.tile(sys.kindex, (n_lanes, 1)))
+    MC2 = np.zeros((n_lanes, 2, 3 * len(sys.coords) + sys.n_groups + len(sys.actuators)))
+    return _ex.workspace(P2, IX2, sys.n_groups, float(h), MC2)
+
+
 def _method(method):
+    if method == "exact":
+        return None
     try:
         A, B, C, _ = METHODS[method]
     except KeyError:
         raise InerterValueError(
-            f"`method` must be one of {sorted(METHODS)}, got {method!r}."
+            f"`method` must be one of {sorted(METHODS) + ['exact']}, got {method!r}."
         ) from None
     return A, B, C
 
@@ -410,8 +434,10 @@ def simulate(
         Output step [s] (default 1 ms).  Outputs are on the grid ``t0 + k·dt``.
     substeps : int
         Internal Runge-Kutta steps per output step (default 1).
-    method : {"dop853", "rk4"}
-        Fixed-step tableau between events (orders 8 and 4).
+    method : {"dop853", "rk4", "exact"}
+        How each mode is integrated between events: a fixed-step Runge-Kutta tableau
+        (orders 8 and 4), or ``"exact"``, the matrix exponential of the mode (no
+        truncation error; sources must be constants and sines; several times faster).
     t0 : float
         Start time [s].
     x0, v0 : mapping, optional
@@ -440,7 +466,8 @@ def simulate(
     """
     sys = _as_system(system)
     n_out, h = _grid(duration, dt, substeps, t0)
-    A, B, C = _method(method)
+    tab = _method(method)
+    ws = _exact_workspace(sys, h) if tab is None else None
     y = _initial_state(sys, x0, v0)
     nf = sys.n_free
     nfr = len(sys.friction)
@@ -493,9 +520,8 @@ def simulate(
         if controller is not None:
             if not probe_ready:
                 # state at t0 for the very first sample
-                _k.run_segment(sys.kdata, sys.kindex, kb, uforce, A, B, C, float(t0), h,
-                               0, 0, substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters,
-                               False, *probe)
+                _segment(sys, tab, ws, kb, uforce, t0, h, 0, 0, substeps, y, mode,
+                         (X, V, Acc, PHI, MODES, EN), counters, False, probe)
                 probe_ready = True
             t_now = t0 + i0 * h
             for k, sig in enumerate(driven_signals):
@@ -516,8 +542,8 @@ def simulate(
         k1 = i1 // substeps + 1 if last else (i1 + substeps - 1) // substeps
         BOUNDS[k0:k1] = bounds
         UHIST[k0:k1] = uforce
-        _k.run_segment(sys.kdata, sys.kindex, kb, uforce, A, B, C, float(t0), h, i0, i1,
-                       substeps, y, mode, X, V, Acc, PHI, MODES, EN, counters, last, *probe)
+        _segment(sys, tab, ws, kb, uforce, t0, h, i0, i1, substeps, y, mode,
+                 (X, V, Acc, PHI, MODES, EN), counters, last, probe)
         if counters[2] in (_k.STATUS_ZENO, _k.STATUS_NONFINITE):
             break
     wall = _time.perf_counter() - start
@@ -526,6 +552,20 @@ def simulate(
     if raise_on_failure and res.status in (_k.STATUS_ZENO, _k.STATUS_NONFINITE):
         raise SimulationError(f"simulation failed at t <= {t[-1]:g} s: {res.message}.")
     return res
+
+
+def _segment(sys, tab, ws, kb, uforce, t0, h, i0, i1, substeps, y, mode, outs, counters, last,
+             probe):
+    """Steps ``i0 .. i1-1`` on the Runge-Kutta kernel (``tab``) or the exact one (``ws``)."""
+    if tab is None:
+        from . import _exact as _ex
+
+        _ex.run_segment(ws, kb, uforce, float(t0), i0, i1, substeps, y, mode, *outs, counters,
+                        last, *probe)
+    else:
+        A, B, C = tab
+        _k.run_segment(sys.kdata, sys.kindex, kb, uforce, A, B, C, float(t0), h, i0, i1,
+                       substeps, y, mode, *outs, counters, last, *probe)
 
 
 def _init_modes(sys: CompiledSystem, y, mode, t0):

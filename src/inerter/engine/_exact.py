@@ -1,0 +1,1464 @@
+"""Exact piecewise-linear propagation: the ``"exact"`` method of the engine.
+
+Between events every mode of a network is a linear time-invariant ODE.  When all its
+sources are constants and sines (``Constant``, ``Sine``, ``MultiSine``) the forcing is
+itself the solution of a linear ODE, so the state augmented with the sources,
+
+    z = [x (nf), v (nf), (sin, cos) of every sine component, 1, bounds (ng), forces (nu)]
+
+obeys ``z' = A_m z`` in mode ``m`` and a step of length ``h`` is exactly
+``z(t + h) = expm(A_m h) z(t)``: one small matrix-vector product, with no truncation
+error.  ``expm(A_m h)`` is computed once per mode and run (Taylor series with scaling and
+squaring, accurate to round-off for any ``‖A h‖``) and kept.
+
+Events are found on the exact flow: a step whose end has a negative event function
+(the same functions as the Runge-Kutta kernel: ``s·w`` of a slipping element, ``F - |φ|``
+of a sticking one) is redone from its start with the Taylor polynomial of the flow,
+``z(θH) = Σ_k (A H)^k z / k! θ^k``, summed until it has converged to round-off (the
+interval is halved where it would not), and the first zero is located on that
+polynomial to round-off.  The modes are then resolved by the very complementarity rule
+of the Runge-Kutta kernel (projection of the velocities onto the sticking constraints,
+enumeration of stick/slip assignments) and the rest of the step goes on in the new
+mode.
+
+Energy quadratures (damping, friction, actuators, input work) are 4-point Gauss-Legendre
+on the exact flow (nodes from ``expm(A_m c_i h)``, kept per mode): for the step sizes
+that resolve the dynamics their error is far below round-off of the stored energy.
+
+Work arrays carry a leading *lane* dimension so that one set of functions serves a
+single run (one lane) and the vectorised batch kernel (:func:`sweep_batch`), which steps
+``LANES`` runs side by side, systems inside the time loop, branch-free, and hands the
+lanes whose step has an event to the scalar event path.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _kernels as _k
+from ._jit import njit, prange
+
+# layout vector LAY
+L_NF, L_NP, L_NG, L_NU, L_NFS, L_NT, L_NA, L_IT, L_IONE, L_IF, L_IU, L_NDYN, L_NMC = range(13)
+N_LAY = 13
+MAX_CACHED_GROUPS = 5  # 3^5 = 243 mode slots; more friction groups rebuild on each switch
+KMAX = 40  # Taylor terms before the interval is halved
+N_GL = 4
+GL_X = np.array([0.06943184420297371, 0.33000947820757187, 0.6699905217924281,
+                 0.9305681557970262])
+GL_W = np.array([0.17392742256872692, 0.3260725774312731, 0.3260725774312731,
+                 0.17392742256872692])
+# metrics accumulated over the window of sweep_batch
+M_PEAK, M_SQ, M_DISS, M_FA, M_AA, M_DUR = range(6)
+N_MET = 6
+# quadrature channels: the four energies, then F^2, F a, a^2 of the probes
+N_CH = 7
+LANES = 8
+
+
+def supported_kinds():
+    return (_k.SRC_CONSTANT, _k.SRC_SINE, _k.SRC_MULTISINE)
+
+
+# ---------------------------------------------------------------------------------
+# set-up of one run (lane)
+@njit
+def _n_trig(P, IX):
+    """Number of sine components over the prescribed and force sources."""
+    n = 0
+    for p in range(IX[_k.H_NP] + IX[_k.H_NFS]):
+        if p < IX[_k.H_NP]:
+            kind = IX[IX[_k.H_XSK] + p]
+            po = IX[_k.H_OSPAR] + _k.N_SRC_PAR * p
+        else:
+            kind = IX[IX[_k.H_XFK] + p - IX[_k.H_NP]]
+            po = IX[_k.H_OFSPAR] + _k.N_SRC_PAR * (p - IX[_k.H_NP])
+        if kind == _k.SRC_SINE:
+            n += 1
+        elif kind == _k.SRC_MULTISINE:
+            n += int(P[po + 1])
+    return n
+
+
+@njit
+def layout(P, IX, ng):
+    """The augmented-state layout of a run (``ng`` kernel friction groups)."""
+    LAY = np.zeros(N_LAY, dtype=np.int64)
+    nf = IX[_k.H_NF]
+    nt = _n_trig(P, IX)
+    LAY[L_NF] = nf
+    LAY[L_NP] = IX[_k.H_NP]
+    LAY[L_NG] = ng
+    LAY[L_NU] = IX[_k.H_NU]
+    LAY[L_NFS] = IX[_k.H_NFS]
+    LAY[L_NT] = nt
+    LAY[L_IT] = 2 * nf
+    LAY[L_IONE] = 2 * nf + 2 * nt
+    LAY[L_IF] = LAY[L_IONE] + 1
+    LAY[L_IU] = LAY[L_IF] + ng
+    LAY[L_NA] = LAY[L_IU] + IX[_k.H_NU]
+    LAY[L_NDYN] = 2 * nf + 2 * nt
+    nmc = 1
+    if ng <= MAX_CACHED_GROUPS:
+        for _ in range(ng):
+            nmc *= 3
+    LAY[L_NMC] = nmc
+    return LAY
+
+
+@njit
+def _unpack(P, IX, MT):
+    nf = IX[_k.H_NF]
+    npr = IX[_k.H_NP]
+    nfr = IX[_k.H_NFR]
+    nu = IX[_k.H_NU]
+    nfs = IX[_k.H_NFS]
+    dims = (nf, nf, nf, nf, nf, nf, nf, npr, nf, npr, npr, npr, npr, npr, npr, npr, nf, nfr,
+            nf)
+    cols = (nf, nf, nf, npr, npr, npr, nfr, nfr, nu, nu, nf, npr, nf, npr, nf, npr, nfr, nfr,
+            nfs)
+    for k in range(_k.N_MATS):
+        o = IX[_k.H_OMAT + k]
+        nc = cols[k]
+        for a in range(dims[k]):
+            for b in range(nc):
+                MT[k, a, b] = P[o + a * nc + b]
+
+
+@njit
+def _sources(P, IX, LAY, TRG, XP, VP, AP, FS):
+    """Rows of the sources on the augmented state, and the sine components
+    (TRG[k] = angular frequency, phase)."""
+    npr = LAY[L_NP]
+    nfs = LAY[L_NFS]
+    iT = LAY[L_IT]
+    i1 = LAY[L_IONE]
+    k = 0
+    for p in range(npr + nfs):
+        if p < npr:
+            kind = IX[IX[_k.H_XSK] + p]
+            po = IX[_k.H_OSPAR] + _k.N_SRC_PAR * p
+        else:
+            kind = IX[IX[_k.H_XFK] + p - npr]
+            po = IX[_k.H_OFSPAR] + _k.N_SRC_PAR * (p - npr)
+        if kind == _k.SRC_CONSTANT:
+            off = P[po]
+            ncomp = 0
+        elif kind == _k.SRC_SINE:
+            off = P[po + 3]
+            ncomp = 1
+        else:
+            off = P[po + 3]
+            ncomp = int(P[po + 1])
+        if p < npr:
+            XP[p, i1] = off
+        else:
+            FS[p - npr, i1] = off
+        for m in range(ncomp):
+            if kind == _k.SRC_SINE:
+                amp = P[po]
+                om = P[po + 1]
+                ph = P[po + 2]
+            else:
+                to = IX[_k.H_OTAB] + int(P[po]) + 3 * m
+                amp = P[to]
+                om = P[to + 1]
+                ph = P[to + 2]
+            TRG[k, 0] = om
+            TRG[k, 1] = ph
+            js = iT + 2 * k
+            if p < npr:
+                XP[p, js] = amp
+                VP[p, js + 1] = amp * om
+                AP[p, js] = -amp * om * om
+            else:
+                FS[p - npr, js] = amp
+            k += 1
+
+
+@njit
+def _digits(code, ng, modes):
+    c = code
+    for e in range(ng):
+        d = c % 3
+        c //= 3
+        modes[e] = 0 if d == 0 else (1 if d == 1 else -1)
+
+
+@njit
+def mode_code(modes, ng):
+    code = 0
+    mul = 1
+    for e in range(ng):
+        m = modes[e]
+        code += mul * (0 if m == 0 else (1 if m > 0 else 2))
+        mul *= 3
+    return code
+
+
+@njit
+def _rows(modes, MT, LAY, XP, VP, AP, FS, ACC, PHR):
+    """Acceleration rows (nf) and friction-force rows (ng) of the mode ``modes`` on the
+    augmented state: the Runge-Kutta kernel's right-hand side, as linear maps.  Returns
+    False when the sticking set's Delassus matrix is singular."""
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    nu = LAY[L_NU]
+    nfs = LAY[L_NFS]
+    na = LAY[L_NA]
+    iF = LAY[L_IF]
+    iU = LAY[L_IU]
+    R = np.zeros((nf, na))
+    for i in range(nf):
+        for j in range(nf):
+            R[i, nf + j] -= MT[_k.I_CFF, i, j]
+            R[i, j] -= MT[_k.I_KFF, i, j]
+        for p in range(npr):
+            for c in range(na):
+                R[i, c] -= (MT[_k.I_MFP, i, p] * AP[p, c] + MT[_k.I_CFP, i, p] * VP[p, c]
+                            + MT[_k.I_KFP, i, p] * XP[p, c])
+        for j in range(nu):
+            R[i, iU + j] -= MT[_k.I_UF, i, j]
+        for q in range(nfs):
+            for c in range(na):
+                R[i, c] += MT[_k.I_FSF, i, q] * FS[q, c]
+    S = np.empty(ng, dtype=np.int64)
+    nS = 0
+    for e in range(ng):
+        for c in range(na):
+            PHR[e, c] = 0.0
+        me = modes[e]
+        if me != 0:
+            PHR[e, iF + e] = me
+            for i in range(nf):
+                R[i, iF + e] -= MT[_k.I_GF, i, e] * me
+        else:
+            S[nS] = e
+            nS += 1
+    if nS > 0:
+        DS = np.empty((nS, nS))
+        WS = np.empty((nS, nS))
+        for a in range(nS):
+            for b in range(nS):
+                DS[a, b] = MT[_k.I_DEL, S[a], S[b]]
+        if not _k.small_inverse(DS, nS, WS):
+            return False
+        ZT = np.zeros((nS, na))
+        for a in range(nS):
+            e = S[a]
+            for c in range(na):
+                s = 0.0
+                for i in range(nf):
+                    s += MT[_k.I_MINVG, i, e] * R[i, c]
+                for p in range(npr):
+                    s += MT[_k.I_GP, p, e] * AP[p, c]
+                ZT[a, c] = s
+        for a in range(nS):
+            e = S[a]
+            for c in range(na):
+                s = 0.0
+                for b in range(nS):
+                    s += WS[a, b] * ZT[b, c]
+                PHR[e, c] = s
+        for a in range(nS):
+            e = S[a]
+            for i in range(nf):
+                g = MT[_k.I_GF, i, e]
+                if g != 0.0:
+                    for c in range(na):
+                        R[i, c] -= g * PHR[e, c]
+    for i in range(nf):
+        for c in range(na):
+            s = 0.0
+            for j in range(nf):
+                s += MT[_k.I_MINV, i, j] * R[j, c]
+            ACC[i, c] = s
+    return True
+
+
+@njit
+def _balance(A, n, Ab, d):
+    """Ab = D^-1 A D with D = diag(d) powers of two (exact), making row and column norms
+    comparable (the Parlett-Reinsch iteration of LAPACK's gebal)."""
+    for i in range(n):
+        d[i] = 1.0
+        for j in range(n):
+            Ab[i, j] = A[i, j]
+    for _ in range(100):
+        done = True
+        for i in range(n):
+            c = 0.0
+            r = 0.0
+            for j in range(n):
+                if j != i:
+                    c += abs(Ab[j, i])
+                    r += abs(Ab[i, j])
+            if c == 0.0 or r == 0.0:
+                continue
+            f = 1.0
+            s = c + r
+            g = r / 2.0
+            while c < g:
+                f *= 2.0
+                c *= 4.0
+            g = r * 2.0
+            while c > g:
+                f /= 2.0
+                c /= 4.0
+            if (c + r) / f < 0.95 * s:
+                done = False
+                d[i] *= f
+                for j in range(n):
+                    Ab[i, j] /= f
+                for j in range(n):
+                    Ab[j, i] *= f
+        if done:
+            break
+
+
+@njit
+def _expm(Am, n, h, out):
+    """``expm(Am·h)``: the matrix balanced (exact power-of-two scaling), a degree-18
+    Taylor series of the scaled matrix, squaring, and the balancing undone.  Balancing
+    keeps the mechanical modes' ``‖A h‖`` near ``ω h`` (without it the stiffness term
+    ``k/m·h`` forces squarings that each double the propagator's round-off, which then
+    accumulates over thousands of steps)."""
+    Ab = np.zeros((n, n))
+    d = np.zeros(n)
+    _balance(Am, n, Ab, d)
+    nrm = 0.0
+    for j in range(n):
+        s = 0.0
+        for i in range(n):
+            s += abs(Ab[i, j])
+        nrm = max(nrm, s)
+    nrm *= abs(h)
+    sq = 0
+    while nrm > 0.25:
+        nrm *= 0.5
+        sq += 1
+    hs = h / (2.0 ** sq)
+    X = np.zeros((n, n))
+    T = np.zeros((n, n))
+    T2 = np.zeros((n, n))
+    for i in range(n):
+        X[i, i] = 1.0
+        T[i, i] = 1.0
+    for k in range(1, 19):
+        for i in range(n):
+            for j in range(n):
+                s = 0.0
+                for m in range(n):
+                    s += T[i, m] * Ab[m, j]
+                T2[i, j] = s * hs / k
+        for i in range(n):
+            for j in range(n):
+                T[i, j] = T2[i, j]
+                X[i, j] += T2[i, j]
+    for _ in range(sq):
+        for i in range(n):
+            for j in range(n):
+                s = 0.0
+                for m in range(n):
+                    s += X[i, m] * X[m, j]
+                T2[i, j] = s
+        for i in range(n):
+            for j in range(n):
+                X[i, j] = T2[i, j]
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = d[i] * X[i, j] / d[j]
+
+
+# ---------------------------------------------------------------------------------
+# work arrays (leading dimension: lanes)
+@njit
+def workspace(P2, IX2, ng, h, MC2):
+    """Work arrays of ``P2.shape[0]`` lanes (one run each) of one network structure.
+
+    ``MC2[l]``: two linear probes (a measured force and a reference acceleration) as
+    coefficient vectors ``[x (nc), v (nc), a (nc), φ (ng), u (nu)]`` over the coordinates
+    (free then driven), friction groups and actuators; ``h`` the step.
+    """
+    nl = P2.shape[0]
+    LAY = layout(P2[0], IX2[0], ng)
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    nfr = IX2[0][_k.H_NFR]
+    nu = LAY[L_NU]
+    nfs = LAY[L_NFS]
+    na = LAY[L_NA]
+    nt = LAY[L_NT]
+    nmc = LAY[L_NMC]
+    d = max(max(max(nf, npr), max(nfr, nu)), max(nfs, 1))
+    MT = np.zeros((nl, _k.N_MATS, d, d))
+    TRG = np.zeros((nl, max(nt, 1), 2))
+    SRC = np.zeros((nl, 3 * npr + nfs + 2 * ng, na))  # XP, VP, AP, FS, W rows, spare
+    HAVE = np.full((nl, nmc), -1, dtype=np.int64)  # code held in a slot, -1 none
+    HNODE = np.zeros((nl, nmc), dtype=np.int64)
+    AM = np.zeros((nl, nmc, na, na))
+    PHI = np.zeros((nl, nmc, na, na))
+    NODE = np.zeros((nl, nmc, N_CH, na, na))  # per-step quadratic forms of the channels
+    ROWS = np.zeros((nl, nmc, nf + ng + npr + 2 * ng + 2, na))  # acc, phi, fp, ev, probes
+    # scratch: node state, powers, vp, polynomial, then the Taylor terms
+    SCR = np.zeros((nl, 4 + KMAX + 1, max(max(na, KMAX + 1), max(npr, 4))))
+    for l in range(nl):
+        _unpack(P2[l], IX2[l], MT[l])
+        XP = SRC[l, 0:npr]
+        VP = SRC[l, npr:2 * npr]
+        AP = SRC[l, 2 * npr:3 * npr]
+        FS = SRC[l, 3 * npr:3 * npr + nfs]
+        _sources(P2[l], IX2[l], LAY, TRG[l], XP, VP, AP, FS)
+        WR = SRC[l, 3 * npr + nfs:3 * npr + nfs + ng]
+        for e in range(ng):
+            for i in range(nf):
+                WR[e, nf + i] = MT[l, _k.I_GF, i, e]
+            for p in range(npr):
+                for c in range(na):
+                    WR[e, c] += MT[l, _k.I_GP, p, e] * VP[p, c]
+    return LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, np.float64(h), MC2.copy(), SCR
+
+
+@njit
+def _slot(l, code, ws):
+    """The cache slot of mode ``code`` in lane ``l``, built on first use.  Returns -1
+    when the mode's sticking set is singular."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    nmc = LAY[L_NMC]
+    s = code if nmc > 1 else 0
+    if HAVE[l, s] == code:
+        return s
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    nu = LAY[L_NU]
+    nfs = LAY[L_NFS]
+    na = LAY[L_NA]
+    nt = LAY[L_NT]
+    iT = LAY[L_IT]
+    iF = LAY[L_IF]
+    iU = LAY[L_IU]
+    i1 = LAY[L_IONE]
+    XP = SRC[l, 0:npr]
+    VP = SRC[l, npr:2 * npr]
+    AP = SRC[l, 2 * npr:3 * npr]
+    FS = SRC[l, 3 * npr:3 * npr + nfs]
+    WR = SRC[l, 3 * npr + nfs:3 * npr + nfs + ng]
+    modes = np.empty(ng, dtype=np.int64)
+    _digits(code, ng, modes)
+    R = ROWS[l, s]
+    ACC = R[0:nf]
+    PHR = R[nf:nf + ng]
+    FPR = R[nf + ng:nf + ng + npr]
+    EV = R[nf + ng + npr:nf + ng + npr + 2 * ng]
+    PR = R[nf + ng + npr + 2 * ng:nf + ng + npr + 2 * ng + 2]
+    M = MT[l]
+    if not _rows(modes, M, LAY, XP, VP, AP, FS, ACC, PHR):
+        return -1
+    A = AM[l, s]
+    for i in range(na):
+        for c in range(na):
+            A[i, c] = 0.0
+    for j in range(nf):
+        A[j, nf + j] = 1.0
+        for c in range(na):
+            A[nf + j, c] = ACC[j, c]
+    for k in range(nt):
+        om = TRG[l, k, 0]
+        A[iT + 2 * k, iT + 2 * k + 1] = om
+        A[iT + 2 * k + 1, iT + 2 * k] = -om
+    # reactions at the prescribed coordinates
+    for p in range(npr):
+        for c in range(na):
+            s_ = 0.0
+            for i in range(nf):
+                s_ += M[_k.I_MPF, p, i] * ACC[i, c]
+            for m in range(npr):
+                s_ += (M[_k.I_MPP, p, m] * AP[m, c] + M[_k.I_CPP, p, m] * VP[m, c]
+                       + M[_k.I_KPP, p, m] * XP[m, c])
+            for e in range(ng):
+                s_ += M[_k.I_GP, p, e] * PHR[e, c]
+            FPR[p, c] = s_
+        for i in range(nf):
+            FPR[p, nf + i] += M[_k.I_CPF, p, i]
+            FPR[p, i] += M[_k.I_KPF, p, i]
+        for j in range(nu):
+            FPR[p, iU + j] += M[_k.I_UP, p, j]
+    # event rows: event where row . z < 0
+    for e in range(ng):
+        me = modes[e]
+        for c in range(na):
+            if me != 0:
+                EV[2 * e, c] = me * WR[e, c]
+                EV[2 * e + 1, c] = 0.0
+            else:
+                EV[2 * e, c] = -PHR[e, c]
+                EV[2 * e + 1, c] = PHR[e, c]
+        if me != 0:
+            EV[2 * e + 1, i1] = 1.0
+        else:
+            EV[2 * e, iF + e] += 1.0
+            EV[2 * e + 1, iF + e] += 1.0
+    # the two probes
+    nc = nf + npr
+    MC = MC2[l]
+    for q in range(2):
+        for c in range(na):
+            s_ = 0.0
+            for j in range(nf):
+                s_ += MC[q, 2 * nc + j] * ACC[j, c]
+            for p in range(npr):
+                s_ += (MC[q, nf + p] * XP[p, c] + MC[q, nc + nf + p] * VP[p, c]
+                       + MC[q, 2 * nc + nf + p] * AP[p, c])
+            for e in range(ng):
+                s_ += MC[q, 3 * nc + e] * PHR[e, c]
+            PR[q, c] = s_
+        for j in range(nf):
+            PR[q, j] += MC[q, j]
+            PR[q, nf + j] += MC[q, nc + j]
+        for j in range(nu):
+            PR[q, iU + j] += MC[q, 3 * nc + ng + j]
+    _expm(A, na, h, PHI[l, s])
+    HNODE[l, s] = 0
+    HAVE[l, s] = code
+    return s
+
+
+@njit
+def _sym_add(Q, a, b, w):
+    """Q += w (a b' + b a') / 2."""
+    n = a.shape[0]
+    for i in range(n):
+        if a[i] != 0.0 or b[i] != 0.0:
+            for j in range(n):
+                Q[i, j] += 0.5 * w * (a[i] * b[j] + b[i] * a[j])
+
+
+@njit
+def _nodes(l, s, ws):
+    """The per-step quadratic forms of slot ``s`` (built on first use): channel ``q``'s
+    integral over a whole step from state ``z`` is ``z' W_q z``, with
+    ``W_q = h Σ_i w_i Φ(c_i h)' Q_q Φ(c_i h)`` (4-point Gauss-Legendre on the exact
+    flow) and ``Q_q`` the power of channel ``q`` as a quadratic form of the state."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    if HNODE[l, s] != 0:
+        return
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    nu = LAY[L_NU]
+    nfs = LAY[L_NFS]
+    na = LAY[L_NA]
+    iU = LAY[L_IU]
+    M = MT[l]
+    R = ROWS[l, s]
+    VP = SRC[l, npr:2 * npr]
+    FS = SRC[l, 3 * npr:3 * npr + nfs]
+    WR = SRC[l, 3 * npr + nfs:3 * npr + nfs + ng]
+    Q = np.zeros((N_CH, na, na))
+    a = np.zeros(na)
+    b = np.zeros(na)
+    for i in range(nf):  # damping: v'Cff v + 2 v'Cfp vp + vp'Cpp vp
+        a[:] = 0.0
+        b[:] = 0.0
+        a[nf + i] = 1.0
+        for j in range(nf):
+            b[nf + j] += M[_k.I_CFF, i, j]
+        for p in range(npr):
+            for c in range(na):
+                b[c] += 2.0 * M[_k.I_CFP, i, p] * VP[p, c]
+        _sym_add(Q[0], a, b, 1.0)
+    for p in range(npr):
+        b[:] = 0.0
+        for q in range(npr):
+            for c in range(na):
+                b[c] += M[_k.I_CPP, p, q] * VP[q, c]
+        _sym_add(Q[0], VP[p], b, 1.0)
+    for e in range(ng):  # friction: phi w
+        _sym_add(Q[1], R[nf + e], WR[e], 1.0)
+    for j in range(nu):  # actuators: u (Uf'v + Up'vp)
+        a[:] = 0.0
+        b[:] = 0.0
+        a[iU + j] = 1.0
+        for i in range(nf):
+            b[nf + i] += M[_k.I_UF, i, j]
+        for p in range(npr):
+            for c in range(na):
+                b[c] += M[_k.I_UP, p, j] * VP[p, c]
+        _sym_add(Q[2], a, b, 1.0)
+    for q in range(nfs):  # input: applied forces and the reactions at the prescribed nodes
+        b[:] = 0.0
+        for i in range(nf):
+            b[nf + i] = M[_k.I_FSF, i, q]
+        _sym_add(Q[3], FS[q], b, 1.0)
+    for p in range(npr):
+        _sym_add(Q[3], R[nf + ng + p], VP[p], 1.0)
+    o = nf + ng + npr + 2 * ng
+    _sym_add(Q[4], R[o], R[o], 1.0)
+    _sym_add(Q[5], R[o], R[o + 1], 1.0)
+    _sym_add(Q[6], R[o + 1], R[o + 1], 1.0)
+    Fi = np.zeros((na, na))
+    QF = np.zeros((na, na))
+    W = NODE[l, s]
+    W[:] = 0.0
+    for i in range(N_GL):
+        _expm(AM[l, s], na, GL_X[i] * h, Fi)
+        wq = GL_W[i] * h
+        for q in range(N_CH):
+            for r in range(na):
+                for c in range(na):
+                    acc = 0.0
+                    for m in range(na):
+                        acc += Q[q, r, m] * Fi[m, c]
+                    QF[r, c] = acc
+            for r in range(na):
+                for c in range(na):
+                    acc = 0.0
+                    for m in range(na):
+                        acc += Fi[m, r] * QF[m, c]
+                    W[q, r, c] += wq * acc
+    mask = 0
+    for q in range(N_CH):
+        nz = False
+        for r in range(na):
+            for c in range(na):
+                if W[q, r, c] != 0.0:
+                    nz = True
+        if nz:
+            mask |= 1 << q
+    HNODE[l, s] = 1 + 2 * mask
+
+
+# ---------------------------------------------------------------------------------
+# quantities on a state
+@njit
+def _powers(l, s, z, ws, out):
+    """Damping, friction, actuator and input power at the augmented state ``z`` in the
+    mode of slot ``s`` (the Runge-Kutta kernel's power terms)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    nu = LAY[L_NU]
+    nfs = LAY[L_NFS]
+    na = LAY[L_NA]
+    iU = LAY[L_IU]
+    M = MT[l]
+    R = ROWS[l, s]
+    vp = SCR[l, 2]
+    for p in range(npr):
+        q = 0.0
+        for c in range(na):
+            q += SRC[l, npr + p, c] * z[c]
+        vp[p] = q
+    pd = 0.0
+    for i in range(nf):
+        vi = z[nf + i]
+        for j in range(nf):
+            pd += vi * M[_k.I_CFF, i, j] * z[nf + j]
+        for p in range(npr):
+            pd += 2.0 * vi * M[_k.I_CFP, i, p] * vp[p]
+    for p in range(npr):
+        for q in range(npr):
+            pd += vp[p] * M[_k.I_CPP, p, q] * vp[q]
+    pf = 0.0
+    o = 3 * npr + nfs
+    for e in range(ng):
+        ph = 0.0
+        w = 0.0
+        for c in range(na):
+            ph += R[nf + e, c] * z[c]
+            w += SRC[l, o + e, c] * z[c]
+        pf += ph * w
+    pu = 0.0
+    for j in range(nu):
+        w = 0.0
+        for i in range(nf):
+            w += M[_k.I_UF, i, j] * z[nf + i]
+        for p in range(npr):
+            w += M[_k.I_UP, p, j] * vp[p]
+        pu += z[iU + j] * w
+    pin = 0.0
+    for q in range(nfs):
+        fq = 0.0
+        for c in range(na):
+            fq += SRC[l, 3 * npr + q, c] * z[c]
+        for i in range(nf):
+            pin += M[_k.I_FSF, i, q] * fq * z[nf + i]
+    for p in range(npr):
+        fp = 0.0
+        for c in range(na):
+            fp += R[nf + ng + p, c] * z[c]
+        pin += fp * vp[p]
+    out[0] = pd
+    out[1] = pf
+    out[2] = pu
+    out[3] = pin
+
+
+@njit
+def _dot(row, z, n):
+    s = 0.0
+    for c in range(n):
+        s += row[c] * z[c]
+    return s
+
+
+# ---------------------------------------------------------------------------------
+# Taylor polynomial of the flow
+@njit
+def _taylor(A, na, ndyn, z0, H, T):
+    """``T[k] = (A H)^k z0 / k!``; returns the number of terms K (``z(θH) = Σ_{k<=K}
+    T[k] θ^k`` to round-off for θ in [0, 1]) or -1 when not converged in KMAX terms."""
+    for c in range(na):
+        T[0, c] = z0[c]
+    big = np.zeros(na)
+    for c in range(ndyn):
+        big[c] = abs(z0[c])
+    ok_run = 0
+    for k in range(1, KMAX + 1):
+        ok = True
+        for r in range(na):
+            if r < ndyn:
+                s = 0.0
+                for c in range(na):
+                    s += A[r, c] * T[k - 1, c]
+                t = s * H / k
+                T[k, r] = t
+                at = abs(t)
+                if at > 1e-18 * big[r]:
+                    ok = False
+                if at > big[r]:
+                    big[r] = at
+            else:
+                T[k, r] = 0.0
+        if ok:
+            ok_run += 1
+            if ok_run >= 2 and k >= 4:
+                return k
+        else:
+            ok_run = 0
+    return -1
+
+
+@njit
+def _horner(T, K, theta, na, out):
+    for c in range(na):
+        s = T[K, c]
+        for k in range(K - 1, -1, -1):
+            s = s * theta + T[k, c]
+        out[c] = s
+
+
+@njit
+def _poly(cf, K, theta):
+    s = cf[K]
+    for k in range(K - 1, -1, -1):
+        s = s * theta + cf[k]
+    return s
+
+
+@njit
+def _first_root(cf, K):
+    """First θ in (0, 1] where the polynomial ``cf`` (nonnegative at 0 up to round-off)
+    becomes negative: the smallest float found with a negative value just after the
+    root (Newton from a bracket of a 16-point scan, safeguarded by bisection), or 2.0
+    if the polynomial stays nonnegative on the scan."""
+    n_scan = 16
+    lo = 0.0
+    hi = 0.0
+    plo = 0.0
+    phi_ = 0.0
+    found = False
+    for m in range(1, n_scan + 1):
+        th = m / n_scan
+        p = _poly(cf, K, th)
+        if p < 0.0:
+            hi = th
+            phi_ = p
+            found = True
+            break
+        lo = th
+        plo = p
+    if not found:
+        return 2.0
+    th = lo + (hi - lo) * plo / (plo - phi_) if plo > phi_ else 0.5 * (lo + hi)
+    conv = False
+    for _ in range(40):
+        p = cf[K]
+        dp = 0.0
+        for k in range(K - 1, -1, -1):
+            dp = dp * th + p
+            p = p * th + cf[k]
+        if p < 0.0:
+            hi = th
+        else:
+            lo = th
+        nt = th - p / dp if dp != 0.0 else 0.5 * (lo + hi)
+        if not (lo <= nt <= hi):
+            nt = 0.5 * (lo + hi)
+        if abs(nt - th) <= 4.4e-16 * abs(th) or hi - lo <= 2.2e-16 * hi:
+            th = nt
+            conv = True
+            break
+        th = nt
+    if not conv:
+        for _ in range(80):  # bisection to adjacent floats
+            mid = 0.5 * (lo + hi)
+            if mid <= lo or mid >= hi:
+                break
+            if _poly(cf, K, mid) < 0.0:
+                hi = mid
+            else:
+                lo = mid
+        return hi
+    # the first float past the root with a negative value
+    x = th
+    if _poly(cf, K, x) < 0.0:
+        for _ in range(16):
+            y = np.nextafter(x, -1.0)
+            if y <= 0.0 or _poly(cf, K, y) >= 0.0:
+                break
+            x = y
+    else:
+        for _ in range(16):
+            x = np.nextafter(x, 2.0)
+            if _poly(cf, K, x) < 0.0:
+                break
+    return x
+
+
+# ---------------------------------------------------------------------------------
+# mode resolution (the Runge-Kutta kernel's rule on the augmented state)
+@njit
+def _resolve(l, z, modes, ws):
+    """Settle the modes at ``z`` (projected onto the new sticking constraints).
+    Returns (status, slot)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    na = LAY[L_NA]
+    iF = LAY[L_IF]
+    nfs = LAY[L_NFS]
+    M = MT[l]
+    WR = SRC[l, 3 * npr + nfs:3 * npr + nfs + ng]
+    AP = SRC[l, 2 * npr:3 * npr]
+    Z = np.empty(ng, dtype=np.int64)
+    nZ = 0
+    for e in range(ng):
+        w = _dot(WR[e], z, na)
+        me = modes[e]
+        if z[iF + e] <= 0.0:
+            modes[e] = -1 if w < 0.0 else 1
+            continue
+        if me == 0 or me * w <= 0.0:
+            Z[nZ] = e
+            nZ += 1
+    if nZ == 0:
+        s = _slot(l, mode_code(modes, ng), ws)
+        return (_k.STATUS_OK if s >= 0 else _k.STATUS_LCP), s
+    AZ = np.empty((nZ, nZ))
+    for a in range(nZ):
+        for b in range(nZ):
+            AZ[a, b] = M[_k.I_DEL, Z[a], Z[b]]
+    AZi = np.empty((nZ, nZ))
+    if _k.small_inverse(AZ, nZ, AZi):
+        wz = np.empty(nZ)
+        for a in range(nZ):
+            wz[a] = _dot(WR[Z[a]], z, na)
+        for a in range(nZ):
+            lam = 0.0
+            for b in range(nZ):
+                lam += AZi[a, b] * wz[b]
+            for i in range(nf):
+                z[nf + i] -= M[_k.I_MINVG, i, Z[a]] * lam
+    ncomb = 1
+    for a in range(nZ):
+        ncomb *= 3
+    best_code = -1
+    best_viol = np.inf
+    for code in range(ncomb):
+        c = code
+        for a in range(nZ):
+            dgt = c % 3
+            c //= 3
+            modes[Z[a]] = 0 if dgt == 0 else (1 if dgt == 1 else -1)
+        # the candidate's rows (kept: a later event tries the same modes again)
+        sl = _slot(l, mode_code(modes, ng), ws)
+        if sl < 0:
+            continue
+        R = ROWS[l, sl]
+        viol = 0.0
+        for a in range(nZ):
+            e = Z[a]
+            me = modes[e]
+            F = z[iF + e]
+            if me == 0:
+                ex = abs(_dot(R[nf + e], z, na)) - F
+                if ex >= 0.0:
+                    viol += ex / F + 1e-300
+            else:
+                wd = 0.0
+                for i in range(nf):
+                    wd += M[_k.I_GF, i, e] * _dot(R[i], z, na)
+                for p in range(npr):
+                    wd += M[_k.I_GP, p, e] * _dot(AP[p], z, na)
+                dee = M[_k.I_DEL, e, e]
+                if me * wd < -1e-9 * dee * F:
+                    viol += -me * wd / (dee * F) if dee > 0 else 1.0
+        if viol == 0.0:
+            return _k.STATUS_OK, sl
+        if viol < best_viol:
+            best_viol = viol
+            best_code = code
+    c = best_code if best_code >= 0 else 0
+    for a in range(nZ):
+        dgt = c % 3
+        c //= 3
+        modes[Z[a]] = 0 if dgt == 0 else (1 if dgt == 1 else -1)
+    return _k.STATUS_LCP, _slot(l, mode_code(modes, ng), ws)
+
+
+# ---------------------------------------------------------------------------------
+# one interval on the Taylor path, with events
+@njit
+def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
+    """Advance ``z`` from ``t_a`` to ``t_b`` on the exact flow, locating events and
+    resolving modes; quadratures into ``en`` (energies) / ``met`` (probe integrals) when
+    asked.  Returns the slot of the final mode (-1 on failure, status in counters)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    na = LAY[L_NA]
+    ndyn = LAY[L_NDYN]
+    ev0 = nf + ng + npr
+    nev = 0
+    t = t_a
+    zt = SCR[l, 0]
+    pw = SCR[l, 1]
+    cf = SCR[l, 3]
+    T = SCR[l, 4:]
+    while t < t_b:
+        H = t_b - t
+        whole = True
+        K = _taylor(AM[l, s], na, ndyn, z, H, T)
+        halvings = 0
+        while K < 0:
+            H *= 0.5
+            whole = False
+            halvings += 1
+            if halvings > 60:
+                counters[2] = _k.STATUS_NONFINITE
+                return -1
+            K = _taylor(AM[l, s], na, ndyn, z, H, T)
+        counters[1] += 1
+        # earliest event in this piece
+        th_ev = 2.0
+        jmin = 0
+        R = ROWS[l, s]
+        for j in range(2 * ng):
+            for k in range(K + 1):
+                cf[k] = _dot(R[ev0 + j], T[k], na)
+            if _poly(cf, K, 1.0) < 0.0:
+                th = _first_root(cf, K)
+                if th < th_ev:
+                    th_ev = th
+                    jmin = j
+        if th_ev <= 1.0:
+            # the state there must show the event itself (the resolution reads the state,
+            # not the polynomial): nudge forward until it does
+            dth = 2.2e-16 * th_ev
+            for _ in range(48):
+                _horner(T, K, th_ev, na, zt)
+                if _dot(R[ev0 + jmin], zt, na) < 0.0 or th_ev >= 1.0:
+                    break
+                th_ev = min(1.0, th_ev + dth)
+                dth *= 2.0
+        th_end = th_ev if th_ev <= 1.0 else 1.0
+        dur = th_end * H
+        if do_en or do_met:
+            for i in range(N_GL):
+                _horner(T, K, GL_X[i] * th_end, na, zt)
+                wq = GL_W[i] * dur
+                if do_en:
+                    _powers(l, s, zt, ws, pw)
+                    for q in range(4):
+                        en[q] += wq * pw[q]
+                if do_met:
+                    _probe_quad(l, s, zt, ws, wq, pw, met)
+        _horner(T, K, th_end, na, zt)
+        for c in range(na):
+            z[c] = zt[c]
+        if th_ev > 1.0:
+            t = t_b if whole else t + H
+            continue
+        t = t + dur
+        nev += 1
+        counters[0] += 1
+        if nev > _k.MAX_EVENTS_PER_STEP:
+            counters[2] = _k.STATUS_ZENO
+            return -1
+        st, s = _resolve(l, z, modes, ws)
+        if st != _k.STATUS_OK:
+            counters[2] = st
+            if s < 0:
+                return -1
+        if do_met:
+            _probe_peak(l, s, z, ws, met)
+    return s
+
+
+@njit
+def _probe_quad(l, s, z, ws, wq, pw, met):
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    na = LAY[L_NA]
+    o = nf + ng + npr + 2 * ng
+    R = ROWS[l, s]
+    F = _dot(R[o], z, na)
+    a = _dot(R[o + 1], z, na)
+    _powers(l, s, z, ws, pw)
+    met[M_SQ] += wq * F * F
+    met[M_FA] += wq * F * a
+    met[M_AA] += wq * a * a
+    met[M_DISS] += wq * (pw[0] + pw[1])
+    met[M_DUR] += wq
+
+
+@njit
+def _probe_peak(l, s, z, ws, met):
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP] + 2 * LAY[L_NG]
+    F = abs(_dot(ROWS[l, s, o], z, LAY[L_NA]))
+    if F > met[M_PEAK]:
+        met[M_PEAK] = F
+
+
+@njit
+def _affine(l, s, z, ws, B, GC, WL, KQ, do_q):
+    """What the constant part of ``z`` (1, bounds, forces: fixed between events and
+    segments) contributes to a step of slot ``s``: offsets of the propagated rows
+    ``B``, of the event functions ``GC``, and the linear ``WL`` and constant ``KQ``
+    parts of the channels' quadratic forms (when ``do_q``).  Returns the probe
+    force's constant part."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    na = LAY[L_NA]
+    nd = LAY[L_NDYN]
+    ng = LAY[L_NG]
+    oev = LAY[L_NF] + ng + LAY[L_NP]
+    Fm = PHI[l, s]
+    Rm = ROWS[l, s]
+    for r in range(nd):
+        acc = 0.0
+        for c in range(nd, na):
+            acc += Fm[r, c] * z[c]
+        B[r] = acc
+    for j in range(2 * ng):
+        acc = 0.0
+        for c in range(nd, na):
+            acc += Rm[oev + j, c] * z[c]
+        GC[j] = acc
+    if do_q:
+        W = NODE[l, s]
+        for q in range(N_CH):
+            kq = 0.0
+            for r in range(na):
+                acc = 0.0
+                for c in range(nd, na):
+                    acc += W[q, r, c] * z[c]
+                if r < nd:
+                    WL[q, r] = 2.0 * acc
+                else:
+                    kq += z[r] * acc
+            KQ[q] = kq
+    acc = 0.0
+    for c in range(nd, na):
+        acc += Rm[oev + 2 * ng, c] * z[c]
+    return acc
+
+
+@njit
+def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, counters, n_sub,
+         rec, out_x, out_v, out_a, out_phi, out_mode, out_energy):
+    """Whole steps ``i_from .. i_to-1`` (times ``t0 + i·h``): the exact propagator where a
+    step has no event, the Taylor path where it has; every ``n_sub``-th step start
+    recorded when ``rec``; energies (``do_en``) and probe integrals (``do_met``) as the
+    per-step quadratic forms.  One function, so that the hot loop calls nothing; the
+    constant part of the state is folded in once per mode (:func:`_affine`) and the
+    sine states turn by their 2x2 rotation.  Returns the final slot (-1 on failure,
+    status in ``counters``)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    na = LAY[L_NA]
+    nd = LAY[L_NDYN]
+    nf = LAY[L_NF]
+    ng = LAY[L_NG]
+    nt = LAY[L_NT]
+    iT = LAY[L_IT]
+    nx = 2 * nf
+    oev = nf + ng + LAY[L_NP]
+    opr = oev + 2 * ng
+    quad = do_en or do_met
+    nev = 2 * ng
+    B = np.zeros(nd)
+    GC = np.zeros(max(nev, 1))
+    WL = np.zeros((N_CH, nd))
+    KQ = np.zeros(N_CH)
+    gv = np.zeros(max(nev, 1))
+    act = np.zeros(N_CH, dtype=np.bool_)
+    if quad:
+        _nodes(l, s, ws)
+    Fm = PHI[l, s]
+    Rm = ROWS[l, s]
+    Wm = NODE[l, s]
+    pc = _affine(l, s, z, ws, B, GC, WL, KQ, quad)
+    mask = HNODE[l, s] >> 1
+    for q in range(N_CH):
+        act[q] = ((mask >> q) & 1) == 1 and ((q < 4 and do_en) or (do_met and (q < 2 or q >= 4)))
+    for i in range(i_from, i_to):
+        if rec and i % n_sub == 0:
+            k = i // n_sub
+            for j in range(nf):
+                out_x[k, j] = z[j]
+                out_v[k, j] = z[nf + j]
+                acc = 0.0
+                for c in range(na):
+                    acc += Rm[j, c] * z[c]
+                out_a[k, j] = acc
+            for e in range(ng):
+                acc = 0.0
+                for c in range(na):
+                    acc += Rm[nf + e, c] * z[c]
+                out_phi[k, e] = acc
+                out_mode[k, e] = modes[e]
+            for q in range(4):
+                out_energy[k, q] = en[q]
+        for r in range(nx):
+            acc = 0.0
+            for c in range(nd):
+                acc += Fm[r, c] * z[c]
+            zn[r] = acc + B[r]
+        for k in range(nt):
+            a = iT + 2 * k
+            sa = z[a]
+            ca = z[a + 1]
+            zn[a] = Fm[a, a] * sa + Fm[a, a + 1] * ca
+            zn[a + 1] = Fm[a + 1, a] * sa + Fm[a + 1, a + 1] * ca
+        g = np.inf
+        for j in range(nev):
+            acc = 0.0
+            for c in range(nd):
+                acc += Rm[oev + j, c] * zn[c]
+            acc += GC[j]
+            if acc < g:
+                g = acc
+        if g >= 0.0:
+            counters[1] += 1
+            if quad:
+                for q in range(N_CH):
+                    if act[q]:
+                        tot = 0.0
+                        for r in range(nd):
+                            acc = 0.0
+                            for c in range(nd):
+                                acc += Wm[q, r, c] * z[c]
+                            tot += z[r] * (acc + WL[q, r])
+                        gv_q = tot + KQ[q]
+                        if q < 4:
+                            if do_en:
+                                en[q] += gv_q
+                            if do_met and q < 2:
+                                met[M_DISS] += gv_q
+                        elif q == 4:
+                            met[M_SQ] += gv_q
+                        elif q == 5:
+                            met[M_FA] += gv_q
+                        else:
+                            met[M_AA] += gv_q
+                if do_met:
+                    met[M_DUR] += h
+            for c in range(nd):
+                z[c] = zn[c]
+        else:
+            s = _interval(l, z, modes, s, t0 + i * h, t0 + (i + 1) * h, ws, en, do_en, met,
+                          do_met, counters)
+            if s < 0:
+                return s
+            if quad:
+                _nodes(l, s, ws)
+            Fm = PHI[l, s]
+            Rm = ROWS[l, s]
+            Wm = NODE[l, s]
+            pc = _affine(l, s, z, ws, B, GC, WL, KQ, quad)
+            mask = HNODE[l, s] >> 1
+            for q in range(N_CH):
+                act[q] = ((mask >> q) & 1) == 1 and ((q < 4 and do_en)
+                                                      or (do_met and (q < 2 or q >= 4)))
+        if do_met:
+            acc = 0.0
+            for c in range(nd):
+                acc += Rm[opr, c] * z[c]
+            acc += pc
+            if abs(acc) > met[M_PEAK]:
+                met[M_PEAK] = abs(acc)
+        for j in range(nx):
+            if not np.isfinite(z[j]):
+                counters[2] = _k.STATUS_NONFINITE
+                return -1
+    return s
+
+
+@njit
+def set_time(l, z, t, ws):
+    """The sine states of ``z`` at time ``t`` (exact)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    iT = LAY[L_IT]
+    for k in range(LAY[L_NT]):
+        arg = TRG[l, k, 0] * t + TRG[l, k, 1]
+        z[iT + 2 * k] = math.sin(arg)
+        z[iT + 2 * k + 1] = math.cos(arg)
+
+
+# ---------------------------------------------------------------------------------
+# the drop-in segment runner of simulate()
+@njit
+def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out_x, out_v, out_a,
+                out_phi, out_mode, out_energy, counters, record_last, px, pv, pa, pphi, pmode,
+                pen):
+    """As :func:`inerter.engine._kernels.run_segment` (same state ``y``, modes, outputs,
+    probes and counters), on the exact propagator.  ``ws`` is a one-lane
+    :func:`workspace`; the step is the workspace's."""
+    LAY = ws[0]
+    h = ws[10]
+    nf = LAY[L_NF]
+    ng = LAY[L_NG]
+    na = LAY[L_NA]
+    iF = LAY[L_IF]
+    iU = LAY[L_IU]
+    l = 0
+    z = np.zeros(na)
+    zn = np.zeros(na)
+    for j in range(2 * nf):
+        z[j] = y[j]
+    z[LAY[L_IONE]] = 1.0
+    for e in range(ng):
+        z[iF + e] = bounds[e]
+    for j in range(LAY[L_NU]):
+        z[iU + j] = uforce[j]
+    tc = t_start + i0 * h
+    set_time(l, z, tc, ws)
+    en = np.zeros(4)
+    for q in range(4):
+        en[q] = y[2 * nf + q]
+    met = np.zeros(N_MET)
+    st, s = _resolve(l, z, mode, ws)
+    if st != _k.STATUS_OK:
+        counters[2] = st
+    if s >= 0:
+        s = _run(l, z, zn, mode, s, i0, i1, t_start, ws, en, True, met, False, counters, n_sub,
+                 True, out_x, out_v, out_a, out_phi, out_mode, out_energy)
+    for j in range(2 * nf):
+        y[j] = z[j]
+    for q in range(4):
+        y[2 * nf + q] = en[q]
+    if s < 0 or counters[2] == _k.STATUS_ZENO or counters[2] == _k.STATUS_NONFINITE:
+        return
+    _record_row(0, l, s, z, mode, en, ws, px, pv, pa, pphi, pmode, pen)
+    if record_last and i1 % n_sub == 0:
+        _record_row(i1 // n_sub, l, s, z, mode, en, ws, out_x, out_v, out_a, out_phi,
+                    out_mode, out_energy)
+
+
+@njit
+def _record_row(k, l, s, z, modes, en, ws, out_x, out_v, out_a, out_phi, out_mode, out_energy):
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    nf = LAY[L_NF]
+    ng = LAY[L_NG]
+    na = LAY[L_NA]
+    R = ROWS[l, s]
+    for j in range(nf):
+        out_x[k, j] = z[j]
+        out_v[k, j] = z[nf + j]
+        out_a[k, j] = _dot(R[j], z, na)
+    for e in range(ng):
+        out_phi[k, e] = _dot(R[nf + e], z, na)
+        out_mode[k, e] = modes[e]
+    for q in range(4):
+        out_energy[k, q] = en[q]
+
+
+# ---------------------------------------------------------------------------------
+# the batch kernel of sweeps: steady-state probe integrals, lanes side by side
+@njit
+def _lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
+    LAY = ws[0]
+    nf = LAY[L_NF]
+    for c in range(z.shape[0]):
+        z[c] = 0.0
+    for j in range(2 * nf):
+        z[j] = y0[j]
+    z[LAY[L_IONE]] = 1.0
+    for e in range(LAY[L_NG]):
+        z[LAY[L_IF] + e] = bounds[e]
+    for j in range(LAY[L_NU]):
+        z[LAY[L_IU] + j] = uforce[j]
+    set_time(l, z, t0, ws)
+    st, s = _resolve(l, z, modes, ws)
+    if st != _k.STATUS_OK:
+        counters[2] = st
+    return s
+
+
+@njit
+def _load_lane(l, s, ws, PS, GS):
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    na = LAY[L_NA]
+    o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP]
+    for r in range(LAY[L_NDYN]):
+        for c in range(na):
+            PS[r, c, l] = PHI[l, s, r, c]
+    for j in range(2 * LAY[L_NG]):
+        for c in range(na):
+            GS[j, c, l] = ROWS[l, s, o + j, c]
+
+
+@njit
+def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win, t_win,
+           met2, counters2):
+    """One block of lanes: vectorised steps until the first lane's window, then each
+    lane on its own with the probe integrals over ``[t_win[l], t_end]``."""
+    nl = P2.shape[0]
+    ws = workspace(P2, IX2, ng, h, MC2)
+    LAY = ws[0]
+    na = LAY[L_NA]
+    ndyn = LAY[L_NDYN]
+    nev = 2 * LAY[L_NG]
+    Z = np.zeros((na, nl))
+    ZN = np.zeros((na, nl))
+    PS = np.zeros((ndyn, na, nl))
+    GS = np.zeros((nev, na, nl))
+    GM = np.zeros(nl)
+    slots = np.zeros(nl, dtype=np.int64)
+    zl = np.zeros(na)
+    znl = np.zeros(na)
+    en = np.zeros(4)
+    dead = np.zeros(nl, dtype=np.bool_)
+    dummy = np.zeros((1, 1))
+    dmode = np.zeros((1, 1), dtype=np.int64)
+    for l in range(nl):
+        s = _lane_init(l, zl, mode2[l], y02[l], bounds2[l], uforce2[l], t0, ws, counters2[l])
+        slots[l] = s
+        if s < 0:
+            dead[l] = True
+            s = 0
+        for c in range(na):
+            Z[c, l] = zl[c]
+        if not dead[l]:
+            _load_lane(l, s, ws, PS, GS)
+    i_vec = n_steps
+    for l in range(nl):
+        if i_win[l] < i_vec:
+            i_vec = i_win[l]
+    # --- vectorised phase: every lane takes the same step; lanes with an event are
+    # redone from their step start on the exact event path
+    for i in range(i_vec):
+        for r in range(ndyn):
+            for l in range(nl):
+                ZN[r, l] = 0.0
+            for c in range(na):
+                for l in range(nl):
+                    ZN[r, l] += PS[r, c, l] * Z[c, l]
+        for r in range(ndyn, na):
+            for l in range(nl):
+                ZN[r, l] = Z[r, l]
+        for l in range(nl):
+            GM[l] = np.inf
+        for j in range(nev):
+            for l in range(nl):
+                g = 0.0
+                for c in range(na):
+                    g += GS[j, c, l] * ZN[c, l]
+                GM[l] = min(GM[l], g)
+        nbad = 0
+        for l in range(nl):
+            nbad += GM[l] < 0.0
+        if nbad > 0:
+            for l in range(nl):
+                if GM[l] < 0.0 and not dead[l]:
+                    for c in range(na):
+                        zl[c] = Z[c, l]
+                    s = _interval(l, zl, mode2[l], slots[l], t0 + i * h, t0 + (i + 1) * h, ws,
+                                  en, False, met2[l], False, counters2[l])
+                    if s < 0:
+                        dead[l] = True
+                        continue
+                    for c in range(na):
+                        ZN[c, l] = zl[c]
+                    slots[l] = s
+                    _load_lane(l, s, ws, PS, GS)
+        for c in range(na):
+            for l in range(nl):
+                Z[c, l] = ZN[c, l]
+    for l in range(nl):
+        counters2[l, 1] += i_vec
+    # --- per lane: up to the window, then with the probe integrals
+    for l in range(nl):
+        if dead[l]:
+            continue
+        for c in range(na):
+            zl[c] = Z[c, l]
+        s = slots[l]
+        met = met2[l]
+        cnt = counters2[l]
+        modes = mode2[l]
+        iw = i_win[l]
+        s = _run(l, zl, znl, modes, s, i_vec, iw, t0, ws, en, False, met, False, cnt, 1,
+                 False, dummy, dummy, dummy, dummy, dmode, dummy)
+        if s >= 0:
+            # the step holding the window start, split there
+            s = _interval(l, zl, modes, s, t0 + iw * h, t_win[l], ws, en, False, met, False, cnt)
+        if s >= 0:
+            _probe_peak(l, s, zl, ws, met)
+            s = _interval(l, zl, modes, s, t_win[l], t0 + (iw + 1) * h, ws, en, False, met,
+                          True, cnt)
+        if s >= 0:
+            _probe_peak(l, s, zl, ws, met)
+            s = _run(l, zl, znl, modes, s, iw + 1, n_steps, t0, ws, en, False, met, True, cnt,
+                     1, False, dummy, dummy, dummy, dummy, dmode, dummy)
+        if s < 0:
+            continue
+        for c in range(2 * LAY[L_NF]):
+            if not np.isfinite(zl[c]):
+                cnt[2] = _k.STATUS_NONFINITE
+        y02[l, :2 * LAY[L_NF]] = zl[:2 * LAY[L_NF]]
+
+
+@njit(parallel=True)
+def sweep_batch(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, t_win, met2,
+                counters2):
+    """Runs ``r = 0 .. nb-1`` in blocks of ``LANES``, over every core.  Per run: probe
+    integrals over ``[t_win[r], t0 + n_steps·h]`` into ``met2[r]`` (peak |F| on the
+    steps and events, ∫F², dissipated energy, ∫F·a, ∫a², duration)."""
+    nb = P2.shape[0]
+    nblk = (nb + LANES - 1) // LANES
+    i_win = np.empty(nb, dtype=np.int64)
+    for r in range(nb):
+        if t_win[r] < t0:
+            t_win[r] = t0
+        k = int(math.floor((t_win[r] - t0) / h))
+        if k < 0:
+            k = 0
+        if k > n_steps - 1:
+            k = n_steps - 1
+        i_win[r] = k
+    for b in prange(nblk):
+        r0 = b * LANES
+        r1 = min(nb, r0 + LANES)
+        _block(P2[r0:r1], IX2[r0:r1], ng, bounds2[r0:r1], uforce2[r0:r1], y02[r0:r1],
+               mode2[r0:r1], MC2[r0:r1], t0, h, n_steps, i_win[r0:r1], t_win[r0:r1],
+               met2[r0:r1], counters2[r0:r1])
