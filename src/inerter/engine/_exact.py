@@ -54,7 +54,7 @@ M_PEAK, M_SQ, M_DISS, M_FA, M_AA, M_DUR = range(6)
 N_MET = 6
 # quadrature channels: the four energies, then F^2, F a, a^2 of the probes
 N_CH = 7
-LANES = 8
+LANES = 32
 
 
 def supported_kinds():
@@ -402,8 +402,8 @@ def workspace(P2, IX2, ng, h, MC2):
     PHI = np.zeros((nl, nmc, na, na))
     NODE = np.zeros((nl, nmc, N_CH, na, na))  # per-step quadratic forms of the channels
     ROWS = np.zeros((nl, nmc, nf + ng + npr + 2 * ng + 2, na))  # acc, phi, fp, ev, probes
-    # scratch: node state, powers, vp, polynomial, then the Taylor terms
-    SCR = np.zeros((nl, 4 + KMAX + 1, max(max(na, KMAX + 1), max(npr, 4))))
+    # scratch: node state, powers, vp, polynomial, two peak states, then the Taylor terms
+    SCR = np.zeros((nl, 6 + KMAX + 2, max(max(na, KMAX + 1), max(npr, 4))))
     for l in range(nl):
         _unpack(P2[l], IX2[l], MT[l])
         XP = SRC[l, 0:npr]
@@ -711,29 +711,34 @@ def _dot(row, z, n):
 @njit
 def _taylor(A, na, ndyn, z0, H, T):
     """``T[k] = (A H)^k z0 / k!``; returns the number of terms K (``z(θH) = Σ_{k<=K}
-    T[k] θ^k`` to round-off for θ in [0, 1]) or -1 when not converged in KMAX terms."""
+    T[k] θ^k`` to round-off for θ in [0, 1]) or -1 when not converged in KMAX terms.
+    Row ``KMAX + 1`` of ``T`` is scratch (the largest term of each component)."""
+    big = KMAX + 1
     for c in range(na):
         T[0, c] = z0[c]
-    big = np.zeros(na)
-    for c in range(ndyn):
-        big[c] = abs(z0[c])
+        T[big, c] = abs(z0[c])
     ok_run = 0
     for k in range(1, KMAX + 1):
         ok = True
-        for r in range(na):
-            if r < ndyn:
-                s = 0.0
-                for c in range(na):
-                    s += A[r, c] * T[k - 1, c]
-                t = s * H / k
-                T[k, r] = t
-                at = abs(t)
-                if at > 1e-18 * big[r]:
-                    ok = False
-                if at > big[r]:
-                    big[r] = at
-            else:
-                T[k, r] = 0.0
+        fac = H / k
+        # rows side by side (each sum still over c in order)
+        for r in range(ndyn):
+            T[k, r] = 0.0
+        for c in range(na):
+            tc = T[k - 1, c]
+            if tc != 0.0:
+                for r in range(ndyn):
+                    T[k, r] += A[r, c] * tc
+        for r in range(ndyn):
+            t = T[k, r] * fac
+            T[k, r] = t
+            at = abs(t)
+            if at > 1e-17 * T[big, r]:
+                ok = False
+            if at > T[big, r]:
+                T[big, r] = at
+        for r in range(ndyn, na):
+            T[k, r] = 0.0
         if ok:
             ok_run += 1
             if ok_run >= 2 and k >= 4:
@@ -765,7 +770,8 @@ def _first_root(cf, K):
     """First θ in (0, 1] where the polynomial ``cf`` (nonnegative at 0 up to round-off)
     becomes negative: the smallest float found with a negative value just after the
     root (Newton from a bracket of a 16-point scan, safeguarded by bisection), or 2.0
-    if the polynomial stays nonnegative on the scan."""
+    if the polynomial stays nonnegative on the scan (steps resolve the dynamics, so
+    the flow is smooth on this scale)."""
     n_scan = 16
     lo = 0.0
     hi = 0.0
@@ -860,12 +866,23 @@ def _resolve(l, z, modes, ws):
     if nZ == 0:
         s = _slot(l, mode_code(modes, ng), ws)
         return (_k.STATUS_OK if s >= 0 else _k.STATUS_LCP), s
-    AZ = np.empty((nZ, nZ))
-    for a in range(nZ):
-        for b in range(nZ):
-            AZ[a, b] = M[_k.I_DEL, Z[a], Z[b]]
-    AZi = np.empty((nZ, nZ))
-    if _k.small_inverse(AZ, nZ, AZi):
+    if nZ == 1:
+        # one element: the projection without work arrays (bitwise small_inverse's)
+        e = Z[0]
+        dee = M[_k.I_DEL, e, e]
+        if dee != 0.0:
+            lam = (1.0 / dee) * _dot(WR[e], z, na)
+            for i in range(nf):
+                z[nf + i] -= M[_k.I_MINVG, i, e] * lam
+        AZ = M[0, :0, :0]
+        AZi = AZ
+    else:
+        AZ = np.empty((nZ, nZ))
+        for a in range(nZ):
+            for b in range(nZ):
+                AZ[a, b] = M[_k.I_DEL, Z[a], Z[b]]
+        AZi = np.empty((nZ, nZ))
+    if nZ > 1 and _k.small_inverse(AZ, nZ, AZi):
         wz = np.empty(nZ)
         for a in range(nZ):
             wz[a] = _dot(WR[Z[a]], z, na)
@@ -941,7 +958,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     zt = SCR[l, 0]
     pw = SCR[l, 1]
     cf = SCR[l, 3]
-    T = SCR[l, 4:]
+    T = SCR[l, 6:]
     while t < t_b:
         H = t_b - t
         whole = True
@@ -956,13 +973,15 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                 return -1
             K = _taylor(AM[l, s], na, ndyn, z, H, T)
         counters[1] += 1
-        # earliest event in this piece
+        # earliest event in this piece (loops written out: no array views in here)
         th_ev = 2.0
         jmin = 0
-        R = ROWS[l, s]
         for j in range(2 * ng):
             for k in range(K + 1):
-                cf[k] = _dot(R[ev0 + j], T[k], na)
+                acc = 0.0
+                for c in range(na):
+                    acc += ROWS[l, s, ev0 + j, c] * T[k, c]
+                cf[k] = acc
             if _poly(cf, K, 1.0) < 0.0:
                 th = _first_root(cf, K)
                 if th < th_ev:
@@ -973,8 +992,14 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
             # not the polynomial): nudge forward until it does
             dth = 2.2e-16 * th_ev
             for _ in range(48):
-                _horner(T, K, th_ev, na, zt)
-                if _dot(R[ev0 + jmin], zt, na) < 0.0 or th_ev >= 1.0:
+                g = 0.0
+                for c in range(na):
+                    v = T[K, c]
+                    for k in range(K - 1, -1, -1):
+                        v = v * th_ev + T[k, c]
+                    zt[c] = v
+                    g += ROWS[l, s, ev0 + jmin, c] * v
+                if g < 0.0 or th_ev >= 1.0:
                     break
                 th_ev = min(1.0, th_ev + dth)
                 dth *= 2.0
@@ -1038,6 +1063,58 @@ def _probe_peak(l, s, z, ws, met):
     F = abs(_dot(ROWS[l, s, o], z, LAY[L_NA]))
     if F > met[M_PEAK]:
         met[M_PEAK] = F
+
+
+@njit
+def _refine_peak(l, s, z0, ws, met):
+    """Largest |F| of the probe on the exact flow over one step from ``z0`` in slot
+    ``s`` (skipped when the step has an event: the event points are sampled anyway)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    na = LAY[L_NA]
+    ng = LAY[L_NG]
+    oev = LAY[L_NF] + ng + LAY[L_NP]
+    T = SCR[l, 6:]
+    cf = SCR[l, 3]
+    K = _taylor(AM[l, s], na, LAY[L_NDYN], z0, h, T)
+    if K < 0:
+        return
+    R = ROWS[l, s]
+    for j in range(2 * ng):
+        for k in range(K + 1):
+            cf[k] = _dot(R[oev + j], T[k], na)
+        if _poly(cf, K, 1.0) < 0.0:
+            return
+    for k in range(K + 1):
+        cf[k] = _dot(R[oev + 2 * ng], T[k], na)
+    # extrema: zeros of F'(θ) on a scan, then Newton on F'
+    n_scan = 8
+    dprev = 0.0
+    for m in range(n_scan + 1):
+        th = m / n_scan
+        d = 0.0
+        for k in range(K, 0, -1):
+            d = d * th + k * cf[k]
+        if m > 0 and (d == 0.0 or (d > 0.0) != (dprev > 0.0)):
+            x = th - 0.5 / n_scan
+            for _ in range(30):
+                d1 = 0.0
+                d2 = 0.0
+                for k in range(K, 0, -1):
+                    d1 = d1 * x + k * cf[k]
+                for k in range(K, 1, -1):
+                    d2 = d2 * x + k * (k - 1) * cf[k]
+                if d2 == 0.0:
+                    break
+                xn = x - d1 / d2
+                if abs(xn - x) <= 1e-15:
+                    x = xn
+                    break
+                x = xn
+            if 0.0 <= x <= 1.0:
+                v = abs(_poly(cf, K, x))
+                if v > met[M_PEAK]:
+                    met[M_PEAK] = v
+        dprev = d
 
 
 @njit
@@ -1111,6 +1188,14 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, count
     KQ = np.zeros(N_CH)
     gv = np.zeros(max(nev, 1))
     act = np.zeros(N_CH, dtype=np.bool_)
+    ZB0 = SCR[l, 4]
+    ZB1 = SCR[l, 5]
+    ZPR = np.empty(na)
+    for c in range(na):
+        ZPR[c] = z[c]
+    s_pr = s
+    sb0 = -1
+    sb1 = -1
     if quad:
         _nodes(l, s, ws)
     Fm = PHI[l, s]
@@ -1206,10 +1291,24 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, count
             acc += pc
             if abs(acc) > met[M_PEAK]:
                 met[M_PEAK] = abs(acc)
+                # the states at both ends of the step that ends at the new largest sample
+                for c in range(na):
+                    ZB0[c] = ZPR[c]
+                    ZB1[c] = z[c]
+                sb0 = s_pr
+                sb1 = s
+            for c in range(na):
+                ZPR[c] = z[c]
+            s_pr = s
         for j in range(nx):
             if not np.isfinite(z[j]):
                 counters[2] = _k.STATUS_NONFINITE
                 return -1
+    if do_met and sb0 >= 0:
+        # the samples' largest |F| is within a step of the true peak: look for the
+        # extremum on the exact flow on both sides of it
+        _refine_peak(l, sb0, ZB0, ws, met)
+        _refine_peak(l, sb1, ZB1, ws, met)
     return s
 
 
@@ -1308,6 +1407,15 @@ def _lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
     for j in range(LAY[L_NU]):
         z[LAY[L_IU] + j] = uforce[j]
     set_time(l, z, t0, ws)
+    # an element not yet given a mode slips in the direction of its relative velocity
+    # (0: at rest, settled by the resolution), as simulate() starts its runs
+    npr = LAY[L_NP]
+    o = 3 * npr + LAY[L_NFS]
+    SRC = ws[3]
+    for e in range(LAY[L_NG]):
+        if modes[e] == 0:
+            w = _dot(SRC[l, o + e], z, z.shape[0])
+            modes[e] = 1 if w > 0.0 else (-1 if w < 0.0 else 0)
     st, s = _resolve(l, z, modes, ws)
     if st != _k.STATUS_OK:
         counters[2] = st
@@ -1315,127 +1423,281 @@ def _lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
 
 
 @njit
-def _load_lane(l, s, ws, PS, GS):
+def _load_lane(l, s, z, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl, WL, KQ, quad):
+    """Lane ``l``'s propagator, offsets, rotations, event rows, probe row and (``quad``)
+    window quadratic forms of slot ``s`` into the lane-minor arrays of the vectorised
+    loop: the scalar loop's very numbers."""
     LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
-    na = LAY[L_NA]
+    nd = LAY[L_NDYN]
+    nx = 2 * LAY[L_NF]
+    iT = LAY[L_IT]
     o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP]
-    for r in range(LAY[L_NDYN]):
-        for c in range(na):
+    if quad:
+        _nodes(l, s, ws)
+    PRC[l] = _affine(l, s, z, ws, B, GCl, WL, KQ, quad)
+    for r in range(nx):
+        for c in range(nd):
             PS[r, c, l] = PHI[l, s, r, c]
+        BS[r, l] = B[r]
+    for k in range(LAY[L_NT]):
+        a = iT + 2 * k
+        RS[k, 0, l] = PHI[l, s, a, a]
+        RS[k, 1, l] = PHI[l, s, a, a + 1]
+        RS[k, 2, l] = PHI[l, s, a + 1, a]
+        RS[k, 3, l] = PHI[l, s, a + 1, a + 1]
     for j in range(2 * LAY[L_NG]):
-        for c in range(na):
+        for c in range(nd):
             GS[j, c, l] = ROWS[l, s, o + j, c]
+        GC[j, l] = GCl[j]
+    for c in range(nd):
+        PRS[c, l] = ROWS[l, s, o + 2 * LAY[L_NG], c]
+    if quad:
+        # window channels: dissipation (damping + friction), F^2, F a, a^2
+        W = NODE[l, s]
+        for r in range(nd):
+            for c in range(nd):
+                WQ[0, r, c, l] = W[0, r, c] + W[1, r, c]
+                WQ[1, r, c, l] = W[4, r, c]
+                WQ[2, r, c, l] = W[5, r, c]
+                WQ[3, r, c, l] = W[6, r, c]
+            WLQ[0, r, l] = WL[0, r] + WL[1, r]
+            WLQ[1, r, l] = WL[4, r]
+            WLQ[2, r, l] = WL[5, r]
+            WLQ[3, r, l] = WL[6, r]
+        KQQ[0, l] = KQ[0] + KQ[1]
+        KQQ[1, l] = KQ[4]
+        KQQ[2, l] = KQ[5]
+        KQQ[3, l] = KQ[6]
 
 
 @njit
 def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win, t_win,
            met2, counters2):
-    """One block of lanes: vectorised steps until the first lane's window, then each
-    lane on its own with the probe integrals over ``[t_win[l], t_end]``."""
+    """One block of lanes, every step vectorised: the scalar step with the lanes
+    innermost (lane-minor arrays, branch-free), including the window's quadratures and
+    peak tracking.  A lane whose step ends with a negative event function, or whose
+    window starts inside the step, is redone from its step start on the exact event
+    path; so every lane follows its single run's arithmetic exactly."""
     nl = P2.shape[0]
     ws = workspace(P2, IX2, ng, h, MC2)
     LAY = ws[0]
     na = LAY[L_NA]
-    ndyn = LAY[L_NDYN]
+    nd = LAY[L_NDYN]
+    nx = 2 * LAY[L_NF]
+    nt = LAY[L_NT]
+    iT = LAY[L_IT]
     nev = 2 * LAY[L_NG]
     Z = np.zeros((na, nl))
-    ZN = np.zeros((na, nl))
-    PS = np.zeros((ndyn, na, nl))
-    GS = np.zeros((nev, na, nl))
+    ZN = np.zeros((nd, nl))
+    ZP = np.zeros((nd, nl))
+    ZB0 = np.zeros((nd, nl))
+    ZB1 = np.zeros((nd, nl))
+    PS = np.zeros((nx, nd, nl))
+    BS = np.zeros((nx, nl))
+    RS = np.zeros((max(nt, 1), 4, nl))
+    GS = np.zeros((max(nev, 1), nd, nl))
+    GC = np.zeros((max(nev, 1), nl))
+    PRS = np.zeros((nd, nl))
+    PRC = np.zeros(nl)
+    WQ = np.zeros((4, nd, nd, nl))
+    WLQ = np.zeros((4, nd, nl))
+    KQQ = np.zeros((4, nl))
+    YQ = np.zeros((4, nd, nl))
+    ACC = np.zeros((5, nl))
+    PEAK = np.zeros(nl)
     GM = np.zeros(nl)
+    GV = np.zeros(nl)
+    WIN = np.zeros(nl)
+    UP = np.zeros(nl, dtype=np.bool_)
+    B = np.zeros(nd)
+    GCl = np.zeros(max(nev, 1))
+    WL = np.zeros((N_CH, nd))
+    KQ = np.zeros(N_CH)
     slots = np.zeros(nl, dtype=np.int64)
+    s_pr = np.zeros(nl, dtype=np.int64)
+    sb0 = np.full(nl, -1, dtype=np.int64)
+    sb1 = np.full(nl, -1, dtype=np.int64)
     zl = np.zeros(na)
-    znl = np.zeros(na)
     en = np.zeros(4)
     dead = np.zeros(nl, dtype=np.bool_)
-    dummy = np.zeros((1, 1))
-    dmode = np.zeros((1, 1), dtype=np.int64)
+    i_first = n_steps
+    for l in range(nl):
+        if i_win[l] < i_first:
+            i_first = i_win[l]
     for l in range(nl):
         s = _lane_init(l, zl, mode2[l], y02[l], bounds2[l], uforce2[l], t0, ws, counters2[l])
         slots[l] = s
-        if s < 0:
-            dead[l] = True
-            s = 0
+        s_pr[l] = s
         for c in range(na):
             Z[c, l] = zl[c]
-        if not dead[l]:
-            _load_lane(l, s, ws, PS, GS)
-    i_vec = n_steps
-    for l in range(nl):
-        if i_win[l] < i_vec:
-            i_vec = i_win[l]
-    # --- vectorised phase: every lane takes the same step; lanes with an event are
-    # redone from their step start on the exact event path
-    for i in range(i_vec):
-        for r in range(ndyn):
+        if s < 0:
+            dead[l] = True
+        else:
+            _load_lane(l, s, zl, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl, WL,
+                       KQ, i_first == 0)
+    for i in range(n_steps):
+        inwin = i >= i_first
+        if i == i_first and i > 0:
+            # the window's quadratic forms from here on
+            for l in range(nl):
+                if not dead[l]:
+                    for c in range(na):
+                        zl[c] = Z[c, l]
+                    _load_lane(l, slots[l], zl, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ,
+                               KQQ, B, GCl, WL, KQ, True)
+        for r in range(nx):
             for l in range(nl):
                 ZN[r, l] = 0.0
-            for c in range(na):
+            for c in range(nd):
                 for l in range(nl):
                     ZN[r, l] += PS[r, c, l] * Z[c, l]
-        for r in range(ndyn, na):
             for l in range(nl):
-                ZN[r, l] = Z[r, l]
+                ZN[r, l] += BS[r, l]
+        for k in range(nt):
+            a = iT + 2 * k
+            for l in range(nl):
+                sa = Z[a, l]
+                ca = Z[a + 1, l]
+                ZN[a, l] = RS[k, 0, l] * sa + RS[k, 1, l] * ca
+                ZN[a + 1, l] = RS[k, 2, l] * sa + RS[k, 3, l] * ca
         for l in range(nl):
             GM[l] = np.inf
         for j in range(nev):
             for l in range(nl):
-                g = 0.0
-                for c in range(na):
-                    g += GS[j, c, l] * ZN[c, l]
-                GM[l] = min(GM[l], g)
+                GV[l] = 0.0
+            for c in range(nd):
+                for l in range(nl):
+                    GV[l] += GS[j, c, l] * ZN[c, l]
+            for l in range(nl):
+                GM[l] = min(GM[l], GV[l] + GC[j, l])
+        if inwin:
+            # quadratures of the lanes inside their window on an event-free step
+            for l in range(nl):
+                WIN[l] = 1.0 if (i > i_win[l] and GM[l] >= 0.0) else 0.0
+            for q in range(4):
+                for r in range(nd):
+                    for l in range(nl):
+                        YQ[q, r, l] = 0.0
+                for c in range(nd):
+                    for r in range(nd):
+                        for l in range(nl):
+                            YQ[q, r, l] += WQ[q, r, c, l] * Z[c, l]
+                for l in range(nl):
+                    GV[l] = 0.0
+                for r in range(nd):
+                    for l in range(nl):
+                        GV[l] += Z[r, l] * (YQ[q, r, l] + WLQ[q, r, l])
+                for l in range(nl):
+                    ACC[q, l] += WIN[l] * (GV[l] + KQQ[q, l])
+            for l in range(nl):
+                ACC[4, l] += WIN[l] * h
         nbad = 0
         for l in range(nl):
-            nbad += GM[l] < 0.0
+            nbad += (GM[l] < 0.0) or (i == i_win[l])
         if nbad > 0:
             for l in range(nl):
-                if GM[l] < 0.0 and not dead[l]:
-                    for c in range(na):
-                        zl[c] = Z[c, l]
-                    s = _interval(l, zl, mode2[l], slots[l], t0 + i * h, t0 + (i + 1) * h, ws,
-                                  en, False, met2[l], False, counters2[l])
-                    if s < 0:
-                        dead[l] = True
-                        continue
-                    for c in range(na):
-                        ZN[c, l] = zl[c]
-                    slots[l] = s
-                    _load_lane(l, s, ws, PS, GS)
-        for c in range(na):
+                if dead[l] or not ((GM[l] < 0.0) or (i == i_win[l])):
+                    continue
+                for c in range(na):
+                    zl[c] = Z[c, l]
+                s = slots[l]
+                met = met2[l]
+                cnt = counters2[l]
+                ta = t0 + i * h
+                if i == i_win[l]:
+                    s = _interval(l, zl, mode2[l], s, ta, t_win[l], ws, en, False, met, False,
+                                  cnt)
+                    if s >= 0:
+                        _probe_peak(l, s, zl, ws, met)
+                        s = _interval(l, zl, mode2[l], s, t_win[l], ta + h, ws, en, False, met,
+                                      True, cnt)
+                else:
+                    s = _interval(l, zl, mode2[l], s, ta, ta + h, ws, en, False, met,
+                                  i > i_win[l], cnt)
+                if s < 0:
+                    dead[l] = True
+                    continue
+                for c in range(nd):
+                    ZN[c, l] = zl[c]
+                slots[l] = s
+                _load_lane(l, s, zl, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl,
+                           WL, KQ, inwin)
+        for c in range(nd):
             for l in range(nl):
                 Z[c, l] = ZN[c, l]
+        if inwin:
+            # the largest |F| at the step ends, and the states on both sides of it
+            for l in range(nl):
+                GV[l] = 0.0
+            for c in range(nd):
+                for l in range(nl):
+                    GV[l] += PRS[c, l] * Z[c, l]
+            for l in range(nl):
+                f = abs(GV[l] + PRC[l])
+                UP[l] = i >= i_win[l] and f > PEAK[l]
+                if UP[l]:
+                    PEAK[l] = f
+            for c in range(nd):
+                for l in range(nl):
+                    if UP[l]:
+                        ZB0[c, l] = ZP[c, l]
+                        ZB1[c, l] = Z[c, l]
+            for l in range(nl):
+                if UP[l]:
+                    sb0[l] = s_pr[l]
+                    sb1[l] = slots[l]
+                s_pr[l] = slots[l]
+            for c in range(nd):
+                for l in range(nl):
+                    ZP[c, l] = Z[c, l]
+        else:
+            if i + 1 == i_first:
+                for c in range(nd):
+                    for l in range(nl):
+                        ZP[c, l] = Z[c, l]
+                for l in range(nl):
+                    s_pr[l] = slots[l]
     for l in range(nl):
-        counters2[l, 1] += i_vec
-    # --- per lane: up to the window, then with the probe integrals
-    for l in range(nl):
+        counters2[l, 1] += n_steps
         if dead[l]:
             continue
+        met = met2[l]
+        met[M_DISS] += ACC[0, l]
+        met[M_SQ] += ACC[1, l]
+        met[M_FA] += ACC[2, l]
+        met[M_AA] += ACC[3, l]
+        met[M_DUR] += ACC[4, l]
+        if PEAK[l] > met[M_PEAK]:
+            met[M_PEAK] = PEAK[l]
         for c in range(na):
             zl[c] = Z[c, l]
-        s = slots[l]
-        met = met2[l]
-        cnt = counters2[l]
-        modes = mode2[l]
-        iw = i_win[l]
-        s = _run(l, zl, znl, modes, s, i_vec, iw, t0, ws, en, False, met, False, cnt, 1,
-                 False, dummy, dummy, dummy, dummy, dmode, dummy)
-        if s >= 0:
-            # the step holding the window start, split there
-            s = _interval(l, zl, modes, s, t0 + iw * h, t_win[l], ws, en, False, met, False, cnt)
-        if s >= 0:
-            _probe_peak(l, s, zl, ws, met)
-            s = _interval(l, zl, modes, s, t_win[l], t0 + (iw + 1) * h, ws, en, False, met,
-                          True, cnt)
-        if s >= 0:
-            _probe_peak(l, s, zl, ws, met)
-            s = _run(l, zl, znl, modes, s, iw + 1, n_steps, t0, ws, en, False, met, True, cnt,
-                     1, False, dummy, dummy, dummy, dummy, dmode, dummy)
-        if s < 0:
-            continue
-        for c in range(2 * LAY[L_NF]):
+        for c in range(nx):
             if not np.isfinite(zl[c]):
-                cnt[2] = _k.STATUS_NONFINITE
-        y02[l, :2 * LAY[L_NF]] = zl[:2 * LAY[L_NF]]
+                counters2[l, 2] = _k.STATUS_NONFINITE
+            y02[l, c] = zl[c]
+        if sb0[l] >= 0:
+            for c in range(nd):
+                zl[c] = ZB0[c, l]
+            _refine_peak(l, sb0[l], zl, ws, met)
+            for c in range(nd):
+                zl[c] = ZB1[c, l]
+            _refine_peak(l, sb1[l], zl, ws, met)
+
+
+@njit(parallel=True)
+def run_batch(P2, IX2, ng, bounds2, uforce2, t_start, h, n_steps, n_sub, y2, mode2, out_x3,
+              out_v3, out_a3, out_phi3, out_mode3, out_energy3, counters2, px3, pv3, pa3,
+              pphi3, pmode3, pen3):
+    """:func:`run_segment` over many runs of one structure, one per thread slot."""
+    nb = y2.shape[0]
+    i0 = n_steps - n_steps
+    last = n_steps >= i0
+    for r in prange(nb):
+        MC = np.zeros((1, 2, 3 * (IX2[r, _k.H_NF] + IX2[r, _k.H_NP]) + ng + IX2[r, _k.H_NU]))
+        ws = workspace(P2[r:r + 1], IX2[r:r + 1], ng, h, MC)
+        run_segment(ws, bounds2[r], uforce2[r], t_start, i0, n_steps, n_sub, y2[r], mode2[r],
+                    out_x3[r], out_v3[r], out_a3[r], out_phi3[r], out_mode3[r], out_energy3[r],
+                    counters2[r], last, px3[r], pv3[r], pa3[r], pphi3[r], pmode3[r], pen3[r])
 
 
 @njit(parallel=True)

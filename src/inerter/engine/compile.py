@@ -69,6 +69,58 @@ class CompiledSystem:
         share = np.divide(bounds, gb[..., g], out=np.zeros_like(bounds), where=gb[..., g] > 0)
         return self.group_sign * share * phi_k[..., g], self.group_sign * modes_k[..., g]
 
+    def probe(self, *, force_at: str | None = None, acceleration_of: str | None = None,
+              bounds=None) -> np.ndarray:
+        """A linear probe of the state as the exact kernel reads it: coefficients
+        ``[x (nc), v (nc), a (nc), φ (groups), u (actuators)]`` over the coordinates, the
+        kernel friction groups and the actuators.
+
+        ``force_at=node``: the force the elements exert on ``node`` (as
+        :meth:`SimulationResult.transmitted_force`; at ``"ground"`` the load cell);
+        ``acceleration_of=node``: that node's acceleration.  ``bounds`` (per friction
+        element, default the network's) sets how a group's force is shared.
+        """
+        from ..network import GROUND as _G
+
+        nc = len(self.coords)
+        out = np.zeros(3 * nc + self.n_groups + len(self.actuators))
+        index = {n: k for k, n in enumerate(self.coords)}
+        if acceleration_of is not None:
+            if acceleration_of not in index:
+                raise InerterValueError(f"unknown node {acceleration_of!r}.")
+            out[2 * nc + index[acceleration_of]] = 1.0
+            return out
+        node = force_at
+        if node != _G and node not in index:
+            raise InerterValueError(f"unknown node {node!r}.")
+        bounds = self.bounds if bounds is None else np.asarray(bounds, dtype=float)
+        gb = self.kernel_bounds(bounds)
+
+        def rel(off, el, w):
+            if el.i != _G:
+                out[off + index[el.i]] += w
+            if el.j != _G:
+                out[off + index[el.j]] -= w
+
+        for el in self.network.elements.values():
+            sgn = (1.0 if el.j == node else 0.0) - (1.0 if el.i == node else 0.0)
+            if sgn == 0.0:
+                continue
+            if isinstance(el, Spring):
+                rel(0, el, sgn * el.k)
+            elif isinstance(el, Damper):
+                rel(nc, el, sgn * el.c)
+            elif isinstance(el, Inerter):
+                rel(2 * nc, el, sgn * el.b)
+            elif isinstance(el, Friction):
+                e = self.friction.index(el.name)
+                g = self.group_of[e]
+                share = bounds[e] / gb[g] if gb[g] > 0 else 0.0
+                out[3 * nc + g] += sgn * self.group_sign[e] * share
+            elif isinstance(el, ForceElement):
+                out[3 * nc + self.n_groups + self.actuators.index(el.name)] += sgn
+        return out
+
     @property
     def coords(self) -> tuple:
         return self.free + self.driven

@@ -22,6 +22,7 @@ __all__ = [
     "SimulationResult",
     "simulate",
     "simulate_batch",
+    "steady_cycle",
 ]
 
 
@@ -580,21 +581,8 @@ def _init_modes(sys: CompiledSystem, y, mode, t0):
         mode[e] = 1 if w > 0 else (-1 if w < 0 else 0)
 
 
-def simulate_batch(
-    systems: Sequence,
-    *,
-    duration: float,
-    dt: float = 1e-3,
-    substeps: int = 1,
-    method: str = "dop853",
-    t0: float = 0.0,
-) -> list[SimulationResult]:
-    """Run many networks of one structure in one compiled, multi-threaded call.
-
-    All ``systems`` must have the same nodes, elements and source kinds (only parameter
-    values differ).  Each result equals the corresponding :func:`simulate` run to
-    round-off; failures are reported per run in ``status``, never raised.
-    """
+def _same_structure(systems) -> list:
+    """The compiled systems, checked to share one structure (only values differ)."""
     syss = [_as_system(s) for s in systems]
     if not syss:
         raise InerterValueError("`systems` must not be empty.")
@@ -613,8 +601,42 @@ def simulate_batch(
         )
         if not same:
             raise InerterValueError(f"`systems[{k}]` has a different structure from `systems[0]`.")
+    return syss
+
+
+def _same_sines(syss) -> None:
+    """The exact method's batches need the same number of sine components per run."""
+    n0 = syss[0].kdata.size
+    for k, s in enumerate(syss):
+        if s.kdata.size != n0:
+            raise InerterValueError(
+                f"method 'exact': `systems[{k}]` has sources with a different number of sine "
+                "components from `systems[0]`."
+            )
+
+
+def simulate_batch(
+    systems: Sequence,
+    *,
+    duration: float,
+    dt: float = 1e-3,
+    substeps: int = 1,
+    method: str = "dop853",
+    t0: float = 0.0,
+) -> list[SimulationResult]:
+    """Run many networks of one structure in one compiled, multi-threaded call.
+
+    All ``systems`` must have the same nodes, elements and source kinds (only parameter
+    values differ).  Each result equals the corresponding :func:`simulate` run to
+    round-off; failures are reported per run in ``status``, never raised.
+    """
+    syss = _same_structure(systems)
+    ref = syss[0]
     n_out, h = _grid(duration, dt, substeps, t0)
-    A, B, C = _method(method)
+    tab = _method(method)
+    if tab is None:
+        _exact_workspace(ref, h)  # the one-line error when the network is outside it
+        _same_sines(syss)
     nb = len(syss)
     nf = ref.n_free
     nfr = len(ref.friction)
@@ -643,8 +665,15 @@ def simulate_batch(
               np.zeros((nb, 1, ng)), np.zeros((nb, 1, ng), dtype=np.int64),
               np.zeros((nb, 1, _k.N_ENERGY)))
     start = _time.perf_counter()
-    _k.run_batch(P2, IX2, bounds2, uforce2, A, B, C, float(t0), h, n_out * substeps, substeps,
-                 y2, mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
+    if tab is None:
+        from . import _exact as _ex
+
+        _ex.run_batch(P2, IX2, ng, bounds2, uforce2, float(t0), h, n_out * substeps, substeps,
+                      y2, mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
+    else:
+        A, B, C = tab
+        _k.run_batch(P2, IX2, bounds2, uforce2, A, B, C, float(t0), h, n_out * substeps,
+                     substeps, y2, mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
     wall = (_time.perf_counter() - start) / nb
     t = t0 + dt * np.arange(n_out + 1)
     out = []
@@ -654,3 +683,152 @@ def simulate_batch(
         out.append(_finish(s, t, X[r], V[r], Acc[r], PHI[r], MODES[r], EN[r], BOUNDS, UHIST,
                            counters[r], wall))
     return out
+
+
+def steady_cycle(
+    system,
+    *,
+    duration: float,
+    window,
+    dt: float = 1e-3,
+    force_at: str = GROUND,
+    reference: str,
+    vary: Mapping[str, np.ndarray] | None = None,
+    t0: float = 0.0,
+) -> dict:
+    """Steady-state measures of many runs of one network over their last ``window``.
+
+    The batched exact kernel: runs side by side in blocks of lanes (vectorised), every
+    core busy, no time series kept.  Per run ``r``, over ``[t_end − window[r], t_end]``
+    with ``t_end = t0 + duration``: ``peak_force_N`` (largest |F| on the exact flow),
+    ``rms_force_N``, ``dissipated_energy_J`` (work of the dampers and friction
+    elements), ``equivalent_inertance_kg`` (least squares ``F ≈ b·a``, i.e.
+    ``∫F·a / ∫a²``), ``status`` and ``n_events``, where ``F`` is the force on
+    ``force_at`` and ``a`` the acceleration of ``reference``.  Integrals are 4-point
+    Gauss-Legendre on the exact flow of every step (events split their steps).  Each
+    run's trajectory is its :func:`simulate` run with ``method="exact"``.
+
+    Parameters
+    ----------
+    system : Network or CompiledSystem, or a sequence of them
+        One network and per-run values in ``vary`` (fast: no network is built per run),
+        or one network per run (any parameter may differ; same structure).
+    window : float or array
+        Length of the window per run [s] (e.g. one excitation period).
+    vary : mapping, optional
+        Per-run values (arrays of one length): ``"NODE.amplitude"`` [m],
+        ``"NODE.frequency"`` [Hz], ``"NODE.phase"`` [rad], ``"NODE.offset"`` [m] of the
+        :class:`~inerter.excitation.Sine` that drives ``NODE``; ``"ELEMENT.bound"`` [N]
+        of a friction element.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from inerter.systems import RigSetup, rig_network
+    >>> f = np.array([0.5, 1.0, 2.0])
+    >>> out = steady_cycle(rig_network(RigSetup()), duration=4.0, window=1 / f,
+    ...                    reference="x1", vary={"x1.frequency": f})
+    >>> bool(np.all(out["status"] == 0)), out["peak_force_N"].shape
+    (True, (3,))
+    """
+    from . import _exact as _ex
+
+    n_out, h = _grid(duration, dt, 1, t0)
+    if isinstance(system, (Network, CompiledSystem)):
+        P2, IX2, bounds2, uforce2, MC2, ref = _varied(_as_system(system), vary or {}, force_at,
+                                                      reference)
+        _exact_workspace(ref, h)
+    else:
+        if vary:
+            raise InerterValueError("`vary` takes one network, not a sequence of them.")
+        syss = _same_structure(system)
+        ref = syss[0]
+        _exact_workspace(ref, h)
+        _same_sines(syss)
+        P2 = np.stack([s.kdata for s in syss])
+        IX2 = np.stack([s.kindex for s in syss])
+        bounds2 = np.stack([s.kernel_bounds(s.bounds) for s in syss])
+        uforce2 = np.stack([s.forces for s in syss])
+        MC2 = np.stack([np.stack([s.probe(force_at=force_at), s.probe(acceleration_of=reference)])
+                        for s in syss])
+    nb = P2.shape[0]
+    window = np.broadcast_to(np.asarray(window, dtype=float), (nb,))
+    if not np.all(np.isfinite(window)) or np.any(window <= 0) or np.any(window > duration):
+        raise InerterValueError("`window` must be positive and no longer than `duration`.")
+    nf = ref.n_free
+    y02 = np.zeros((nb, 2 * nf + _k.N_ENERGY))
+    mode2 = np.zeros((nb, ref.n_groups), dtype=np.int64)  # set by the kernel (as simulate)
+    t_end = t0 + n_out * h
+    t_win = t_end - window
+    # lanes of a block share each step: keep runs with close windows in one block
+    order = np.argsort(t_win, kind="stable")
+    inv = np.empty_like(order)
+    inv[order] = np.arange(nb)
+    P2, IX2, bounds2, uforce2, MC2, t_win = (np.ascontiguousarray(a[order]) for a in
+                                             (P2, IX2, bounds2, uforce2, MC2, t_win))
+    met = np.zeros((nb, _ex.N_MET))
+    counters = np.zeros((nb, 4), dtype=np.int64)
+    _ex.sweep_batch(P2, IX2, ref.n_groups, bounds2, uforce2, y02, mode2, MC2, float(t0), h,
+                    n_out, t_win, met, counters)
+    met = met[inv]
+    counters = counters[inv]
+    dur = np.where(met[:, _ex.M_DUR] > 0, met[:, _ex.M_DUR], np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        beq = np.where(met[:, _ex.M_AA] > 0, met[:, _ex.M_FA] / met[:, _ex.M_AA], np.nan)
+    return {
+        "peak_force_N": met[:, _ex.M_PEAK].copy(),
+        "rms_force_N": np.sqrt(met[:, _ex.M_SQ] / dur),
+        "dissipated_energy_J": met[:, _ex.M_DISS].copy(),
+        "equivalent_inertance_kg": beq,
+        "status": counters[:, 2].copy(),
+        "n_events": counters[:, 0].copy(),
+    }
+
+
+_SINE_FIELDS = {"amplitude": 0, "frequency": 1, "phase": 2, "offset": 3}
+
+
+def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
+    """Packed per-run arrays of one system with the values of ``vary`` written in."""
+    lengths = {np.size(v) for v in vary.values()}
+    if len(lengths) > 1:
+        raise InerterValueError("`vary`: every entry must have the same length.")
+    nb = lengths.pop() if lengths else 1
+    if nb < 1:
+        raise InerterValueError("`vary`: the entries are empty.")
+    P2 = np.tile(sys.kdata, (nb, 1))
+    IX2 = np.tile(sys.kindex, (nb, 1))
+    B = np.tile(sys.bounds, (nb, 1))
+    for key, val in vary.items():
+        val = np.asarray(val, dtype=float).ravel()
+        if not np.all(np.isfinite(val)):
+            raise InerterValueError(f"`vary[{key!r}]` has non-finite values.")
+        name, _, field_ = str(key).rpartition(".")
+        if field_ == "bound" and name in sys.friction:
+            if np.any(val < 0):
+                raise InerterValueError(f"`vary[{key!r}]`: bounds must be >= 0.")
+            B[:, sys.friction.index(name)] = val
+        elif field_ in _SINE_FIELDS and name in sys.driven:
+            p = sys.driven.index(name)
+            if sys.src_kind[p] != _k.SRC_SINE:
+                raise InerterValueError(f"`vary[{key!r}]`: {name!r} is not driven by a Sine.")
+            if field_ == "frequency" and np.any(val <= 0):
+                raise InerterValueError(f"`vary[{key!r}]`: frequencies must be > 0.")
+            col = sys.kindex[_k.H_OSPAR] + _k.N_SRC_PAR * p + _SINE_FIELDS[field_]
+            P2[:, col] = 2.0 * math.pi * val if field_ == "frequency" else val
+        else:
+            raise InerterValueError(
+                f"`vary`: unknown entry {key!r} (use NODE.amplitude|frequency|phase|offset of a "
+                "Sine-driven node, or FRICTION.bound)."
+            )
+    onehot = np.zeros((len(sys.friction), sys.n_groups))
+    onehot[np.arange(len(sys.friction)), sys.group_of] = 1.0
+    bounds2 = B @ onehot
+    uforce2 = np.tile(sys.forces, (nb, 1))
+    shared = np.bincount(sys.group_of, minlength=sys.n_groups).max(initial=0) > 1
+    acc = sys.probe(acceleration_of=reference)
+    if shared:  # a group's force is shared in proportion to the bounds
+        MC2 = np.stack([np.stack([sys.probe(force_at=force_at, bounds=b), acc]) for b in B])
+    else:
+        MC2 = np.tile(np.stack([sys.probe(force_at=force_at), acc]), (nb, 1, 1))
+    return P2, IX2, bounds2, uforce2, MC2, sys
