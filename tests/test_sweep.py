@@ -27,19 +27,57 @@ def test_designs_are_reproducible_and_inside_the_ranges(design):
     assert a["amplitude"].min() >= 0.01 and a["amplitude"].max() <= 0.03
 
 
-def test_sweep_results_match_single_runs(tmp_path):
+def _fine_reference(amplitude, frequency, mr_force, duration, dt=1e-5):
+    """Last-cycle measures from a single run sampled 100x finer (trapezoid rule)."""
     from inerter import RigSetup, SAIModel, run_rig
 
+    r = run_rig(RigSetup(amplitude=amplitude, frequency=frequency,
+                         sai=SAIModel(mr_force=mr_force)), duration=duration, dt=dt,
+                method="exact")
+    t = r.time
+    m = t >= t[-1] - 1.0 / frequency - 1e-12
+    F, a, tt = r.force[m], r.acceleration[m], t[m]
+    e = r.result.energy
+    diss = e["damping_J"] + e["friction_J"]
+    i = np.flatnonzero(m)
+    return dict(peak_force_N=np.abs(F).max(),
+                rms_force_N=np.sqrt(np.trapezoid(F * F, tt) / (tt[-1] - tt[0])),
+                dissipated_energy_J=diss[i[-1]] - diss[i[0]],
+                equivalent_inertance_kg=np.trapezoid(F * a, tt) / np.trapezoid(a * a, tt))
+
+
+def test_sweep_results_match_single_runs(tmp_path):
     df = run_sweep(spec(), tmp_path / "s.csv")
-    assert len(df) == 12 and (df["status"] == 0).sum() >= 10
-    row = df.iloc[4]
-    r = run_rig(RigSetup(amplitude=row["amplitude_m"], frequency=row["frequency_Hz"],
-                         sai=SAIModel(mr_force=row["mr_force_N"])), duration=2.0)
-    m = r.steady(1)
-    assert abs(np.max(np.abs(r.force[m])) - row["peak_force_N"]) < 1e-6 * row["peak_force_N"]
+    assert len(df) == 12 and (df["status"] == 0).all()
+    for k in (0, 4, 9):
+        row = df.iloc[k]
+        ref = _fine_reference(row["amplitude_m"], row["frequency_Hz"], row["mr_force_N"], 2.0)
+        # the window starts between samples of the fine run: O(dt) in the integrals
+        for key, tol in (("peak_force_N", 1e-6), ("rms_force_N", 2e-4),
+                         ("dissipated_energy_J", 2e-4), ("equivalent_inertance_kg", 2e-4)):
+            assert row[key] == pytest.approx(ref[key], rel=tol, abs=1e-6), (k, key)
     back = pd.read_csv(tmp_path / "s.csv")
     np.testing.assert_allclose(back["peak_force_N"], df["peak_force_N"], rtol=1e-9)
     assert not (tmp_path / "s.csv.parts").exists()
+
+
+def test_packed_sweep_equals_one_network_per_sample():
+    """The packed path (sampled values written into one network, F_MR from the coil
+    current) gives bitwise what one network per sample gives."""
+    from inerter import RigSetup, SAIModel
+    from inerter.engine.core import steady_cycle
+    from inerter.systems import rig_network
+
+    sp = spec(ranges={"frequency": "0.5:2", "current": "0:1"}, samples=6)
+    packed = run_chunk(sp, 0, 6)
+    vals = samples(sp)
+    nets = [rig_network(RigSetup(frequency=f, sai=SAIModel.from_device(current=c)))
+            for f, c in zip(vals["frequency"], vals["current"])]
+    per_net = steady_cycle(nets, duration=sp.duration, window=1 / vals["frequency"],
+                           reference="x1")
+    for k in packed:
+        np.testing.assert_array_equal(per_net[k], packed[k])
+    assert (packed["status"] == 0).all()
 
 
 def test_interrupted_sweep_resumes_without_loss_or_duplication(tmp_path):

@@ -2,8 +2,10 @@
 
 A sweep samples named parameters over ranges (a design of experiments: uniform random,
 Latin hypercube, Sobol, or a full grid, with scipy.stats.qmc), runs the rig for each
-sample with the batched engine, and keeps per run the steady-state results over the last
-full excitation cycle: ``peak_force_N``, ``rms_force_N``, ``dissipated_energy_J`` and
+sample with the batched exact kernel (:func:`inerter.engine.core.steady_cycle`, runs
+side by side in vectorised lanes on every core, no time series kept), and keeps per run
+the steady-state results over the last full excitation cycle, integrated on the exact
+flow: ``peak_force_N``, ``rms_force_N``, ``dissipated_energy_J`` and
 ``equivalent_inertance_kg`` (least-squares F ≈ b·ẍ1 over the cycle).
 
 Work is split in chunks; every finished chunk is saved atomically beside the output
@@ -175,26 +177,59 @@ def _metrics(res, frequency: float) -> tuple:
             int(res.status))
 
 
-def run_chunk(spec: SweepSpec, start: int, stop: int, *, batch: int = 64) -> dict:
-    """Run samples ``start .. stop-1`` of the sweep; returns the result columns."""
-    from .engine.core import simulate_batch
+_STRUCTURAL = ("inertance", "screw_stiffness", "screw_damping")
+
+
+def run_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
+    """Run samples ``start .. stop-1`` of the sweep; returns the result columns.
+
+    The nonlinear model goes through :func:`inerter.engine.core.steady_cycle` (the
+    batched exact kernel, results integrated exactly over the last cycle): one packed
+    network with the sampled amplitude, frequency and Coulomb bound written in, or one
+    network per sample when the device's inertance or screw parameters are swept.  The
+    ideal model (no free node) runs on the Runge-Kutta batch and the recorded series.
+    """
+    from .engine.core import simulate_batch, steady_cycle
     from .systems import RigSetup, rig_network
 
-    vals = samples(spec)
-    out = {k: [] for k in RESULTS}
-    for b0 in range(start, stop, batch):
-        b1 = min(stop, b0 + batch)
-        nets, freqs = [], []
-        for k in range(b0, b1):
-            amp = float(vals["amplitude"][k]) if "amplitude" in vals else PARAMETERS["amplitude"][2]
-            fr = float(vals["frequency"][k]) if "frequency" in vals else PARAMETERS["frequency"][2]
-            nets.append(rig_network(RigSetup(amplitude=amp, frequency=fr,
-                                             sai=_sai_for(vals, k, spec.model))))
-            freqs.append(fr)
-        for res, fr in zip(simulate_batch(nets, duration=spec.duration, dt=spec.dt), freqs):
-            for key, v in zip(RESULTS, _metrics(res, fr)):
-                out[key].append(v)
-    return {k: np.asarray(v) for k, v in out.items()}
+    allv = samples(spec)
+    vals = {k: v[start:stop] for k, v in allv.items()}
+    n = stop - start
+    if n <= 0:
+        return {k: np.zeros(0) for k in RESULTS}
+
+    def col(name):
+        if name in vals:
+            return np.asarray(vals[name], dtype=float)
+        return np.full(n, float(PARAMETERS[name][2]))
+
+    amp, freq = col("amplitude"), col("frequency")
+    if spec.model == "ideal":
+        nets = [rig_network(RigSetup(amplitude=float(amp[k]), frequency=float(freq[k]),
+                                     sai=_sai_for(vals, k, spec.model))) for k in range(n)]
+        out = {k: [] for k in RESULTS}
+        for b0 in range(0, n, 64):
+            batch = simulate_batch(nets[b0:b0 + 64], duration=spec.duration, dt=spec.dt)
+            for res, fr in zip(batch, freq[b0:b0 + 64]):
+                for key, v in zip(RESULTS, _metrics(res, float(fr))):
+                    out[key].append(v)
+        return {k: np.asarray(v) for k, v in out.items()}
+    common = dict(duration=spec.duration, dt=spec.dt, window=1.0 / freq, reference="x1")
+    if any(p in vals for p in _STRUCTURAL):
+        nets = [rig_network(RigSetup(amplitude=float(amp[k]), frequency=float(freq[k]),
+                                     sai=_sai_for(vals, k, spec.model))) for k in range(n)]
+        res = steady_cycle(nets, **common)
+    else:
+        template = rig_network(RigSetup(amplitude=float(amp[0]), frequency=float(freq[0]),
+                                        sai=_sai_for(vals, 0, spec.model)))
+        if "current" in vals:
+            mr = np.asarray(PROTOTYPE.field_force(col("current")), dtype=float)
+        else:
+            mr = col("mr_force")
+        bound = col("friction") + mr
+        res = steady_cycle(template, vary={"x1.amplitude": amp, "x1.frequency": freq,
+                                           "sai.friction.bound": bound}, **common)
+    return {k: np.asarray(res[k], dtype=float if k != "status" else np.int64) for k in RESULTS}
 
 
 def _chunks(spec):

@@ -1005,6 +1005,15 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                 dth *= 2.0
         th_end = th_ev if th_ev <= 1.0 else 1.0
         dur = th_end * H
+        if do_met:
+            # extrema of the probe force inside this piece
+            opr = ev0 + 2 * ng
+            for k in range(K + 1):
+                acc = 0.0
+                for c in range(na):
+                    acc += ROWS[l, s, opr, c] * T[k, c]
+                cf[k] = acc
+            _poly_peak(cf, K, th_end, met)
         if do_en or do_met:
             for i in range(N_GL):
                 _horner(T, K, GL_X[i] * th_end, na, zt)
@@ -1086,16 +1095,22 @@ def _refine_peak(l, s, z0, ws, met):
             return
     for k in range(K + 1):
         cf[k] = _dot(R[oev + 2 * ng], T[k], na)
-    # extrema: zeros of F'(θ) on a scan, then Newton on F'
+    _poly_peak(cf, K, 1.0, met)
+
+
+@njit
+def _poly_peak(cf, K, th_end, met):
+    """Largest |p(θ)| at the zeros of p' in [0, th_end] into ``met[M_PEAK]`` (a scan
+    for sign changes of p', then Newton)."""
     n_scan = 8
     dprev = 0.0
     for m in range(n_scan + 1):
-        th = m / n_scan
+        th = th_end * m / n_scan
         d = 0.0
         for k in range(K, 0, -1):
             d = d * th + k * cf[k]
         if m > 0 and (d == 0.0 or (d > 0.0) != (dprev > 0.0)):
-            x = th - 0.5 / n_scan
+            x = th - 0.5 * th_end / n_scan
             for _ in range(30):
                 d1 = 0.0
                 d2 = 0.0
@@ -1110,7 +1125,7 @@ def _refine_peak(l, s, z0, ws, met):
                     x = xn
                     break
                 x = xn
-            if 0.0 <= x <= 1.0:
+            if 0.0 <= x <= th_end:
                 v = abs(_poly(cf, K, x))
                 if v > met[M_PEAK]:
                     met[M_PEAK] = v
@@ -1161,12 +1176,11 @@ def _affine(l, s, z, ws, B, GC, WL, KQ, do_q):
 
 
 @njit
-def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, counters, n_sub,
-         rec, out_x, out_v, out_a, out_phi, out_mode, out_energy):
+def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec, out_x,
+         out_v, out_a, out_phi, out_mode, out_energy):
     """Whole steps ``i_from .. i_to-1`` (times ``t0 + i·h``): the exact propagator where a
     step has no event, the Taylor path where it has; every ``n_sub``-th step start
-    recorded when ``rec``; energies (``do_en``) and probe integrals (``do_met``) as the
-    per-step quadratic forms.  One function, so that the hot loop calls nothing; the
+    recorded when ``rec``; energies (``do_en``) as the per-step quadratic forms.  One function, so that the hot loop calls nothing; the
     constant part of the state is folded in once per mode (:func:`_affine`) and the
     sine states turn by their 2x2 rotation.  Returns the final slot (-1 on failure,
     status in ``counters``)."""
@@ -1179,32 +1193,24 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, count
     iT = LAY[L_IT]
     nx = 2 * nf
     oev = nf + ng + LAY[L_NP]
-    opr = oev + 2 * ng
-    quad = do_en or do_met
+    quad = do_en
     nev = 2 * ng
     B = np.zeros(nd)
     GC = np.zeros(max(nev, 1))
     WL = np.zeros((N_CH, nd))
     KQ = np.zeros(N_CH)
     gv = np.zeros(max(nev, 1))
+    met = np.zeros(N_MET)
     act = np.zeros(N_CH, dtype=np.bool_)
-    ZB0 = SCR[l, 4]
-    ZB1 = SCR[l, 5]
-    ZPR = np.empty(na)
-    for c in range(na):
-        ZPR[c] = z[c]
-    s_pr = s
-    sb0 = -1
-    sb1 = -1
     if quad:
         _nodes(l, s, ws)
     Fm = PHI[l, s]
     Rm = ROWS[l, s]
     Wm = NODE[l, s]
-    pc = _affine(l, s, z, ws, B, GC, WL, KQ, quad)
+    _affine(l, s, z, ws, B, GC, WL, KQ, quad)
     mask = HNODE[l, s] >> 1
-    for q in range(N_CH):
-        act[q] = ((mask >> q) & 1) == 1 and ((q < 4 and do_en) or (do_met and (q < 2 or q >= 4)))
+    for q in range(4):
+        act[q] = ((mask >> q) & 1) == 1
     for i in range(i_from, i_to):
         if rec and i % n_sub == 0:
             k = i // n_sub
@@ -1245,7 +1251,7 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, count
         if g >= 0.0:
             counters[1] += 1
             if quad:
-                for q in range(N_CH):
+                for q in range(4):
                     if act[q]:
                         tot = 0.0
                         for r in range(nd):
@@ -1253,25 +1259,12 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, count
                             for c in range(nd):
                                 acc += Wm[q, r, c] * z[c]
                             tot += z[r] * (acc + WL[q, r])
-                        gv_q = tot + KQ[q]
-                        if q < 4:
-                            if do_en:
-                                en[q] += gv_q
-                            if do_met and q < 2:
-                                met[M_DISS] += gv_q
-                        elif q == 4:
-                            met[M_SQ] += gv_q
-                        elif q == 5:
-                            met[M_FA] += gv_q
-                        else:
-                            met[M_AA] += gv_q
-                if do_met:
-                    met[M_DUR] += h
+                        en[q] += tot + KQ[q]
             for c in range(nd):
                 z[c] = zn[c]
         else:
             s = _interval(l, z, modes, s, t0 + i * h, t0 + (i + 1) * h, ws, en, do_en, met,
-                          do_met, counters)
+                          False, counters)
             if s < 0:
                 return s
             if quad:
@@ -1279,36 +1272,14 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, met, do_met, count
             Fm = PHI[l, s]
             Rm = ROWS[l, s]
             Wm = NODE[l, s]
-            pc = _affine(l, s, z, ws, B, GC, WL, KQ, quad)
+            _affine(l, s, z, ws, B, GC, WL, KQ, quad)
             mask = HNODE[l, s] >> 1
-            for q in range(N_CH):
-                act[q] = ((mask >> q) & 1) == 1 and ((q < 4 and do_en)
-                                                      or (do_met and (q < 2 or q >= 4)))
-        if do_met:
-            acc = 0.0
-            for c in range(nd):
-                acc += Rm[opr, c] * z[c]
-            acc += pc
-            if abs(acc) > met[M_PEAK]:
-                met[M_PEAK] = abs(acc)
-                # the states at both ends of the step that ends at the new largest sample
-                for c in range(na):
-                    ZB0[c] = ZPR[c]
-                    ZB1[c] = z[c]
-                sb0 = s_pr
-                sb1 = s
-            for c in range(na):
-                ZPR[c] = z[c]
-            s_pr = s
+            for q in range(4):
+                act[q] = ((mask >> q) & 1) == 1
         for j in range(nx):
             if not np.isfinite(z[j]):
                 counters[2] = _k.STATUS_NONFINITE
                 return -1
-    if do_met and sb0 >= 0:
-        # the samples' largest |F| is within a step of the true peak: look for the
-        # extremum on the exact flow on both sides of it
-        _refine_peak(l, sb0, ZB0, ws, met)
-        _refine_peak(l, sb1, ZB1, ws, met)
     return s
 
 
@@ -1359,8 +1330,8 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out_x, out_
     if st != _k.STATUS_OK:
         counters[2] = st
     if s >= 0:
-        s = _run(l, z, zn, mode, s, i0, i1, t_start, ws, en, True, met, False, counters, n_sub,
-                 True, out_x, out_v, out_a, out_phi, out_mode, out_energy)
+        s = _run(l, z, zn, mode, s, i0, i1, t_start, ws, en, True, counters, n_sub, True, out_x,
+                 out_v, out_a, out_phi, out_mode, out_energy)
     for j in range(2 * nf):
         y[j] = z[j]
     for q in range(4):
@@ -1490,8 +1461,10 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
     Z = np.zeros((na, nl))
     ZN = np.zeros((nd, nl))
     ZP = np.zeros((nd, nl))
-    ZB0 = np.zeros((nd, nl))
-    ZB1 = np.zeros((nd, nl))
+    ZPP = np.zeros((nd, nl))
+    FC = np.zeros(nl)
+    FP = np.zeros(nl)
+    FPP = np.zeros(nl)
     PS = np.zeros((nx, nd, nl))
     BS = np.zeros((nx, nl))
     RS = np.zeros((max(nt, 1), 4, nl))
@@ -1514,9 +1487,8 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
     WL = np.zeros((N_CH, nd))
     KQ = np.zeros(N_CH)
     slots = np.zeros(nl, dtype=np.int64)
-    s_pr = np.zeros(nl, dtype=np.int64)
-    sb0 = np.full(nl, -1, dtype=np.int64)
-    sb1 = np.full(nl, -1, dtype=np.int64)
+    sP = np.zeros(nl, dtype=np.int64)
+    sPP = np.zeros(nl, dtype=np.int64)
     zl = np.zeros(na)
     en = np.zeros(4)
     dead = np.zeros(nl, dtype=np.bool_)
@@ -1527,7 +1499,6 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
     for l in range(nl):
         s = _lane_init(l, zl, mode2[l], y02[l], bounds2[l], uforce2[l], t0, ws, counters2[l])
         slots[l] = s
-        s_pr[l] = s
         for c in range(na):
             Z[c, l] = zl[c]
         if s < 0:
@@ -1626,7 +1597,9 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
             for l in range(nl):
                 Z[c, l] = ZN[c, l]
         if inwin:
-            # the largest |F| at the step ends, and the states on both sides of it
+            # |F| at the step ends; at a local maximum of the samples that comes near the
+            # largest so far, the true maximum is sought on the exact flow of the two
+            # steps around that sample (ringing makes peaks of nearly equal height)
             for l in range(nl):
                 GV[l] = 0.0
             for c in range(nd):
@@ -1634,29 +1607,31 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                     GV[l] += PRS[c, l] * Z[c, l]
             for l in range(nl):
                 f = abs(GV[l] + PRC[l])
-                UP[l] = i >= i_win[l] and f > PEAK[l]
-                if UP[l]:
+                FC[l] = f
+                UP[l] = (i - 1 >= i_win[l] and FP[l] >= FPP[l] and FP[l] > f
+                         and FP[l] >= 0.998 * max(PEAK[l], met2[l, M_PEAK]))
+                if i >= i_win[l] and f > PEAK[l]:
                     PEAK[l] = f
-            for c in range(nd):
-                for l in range(nl):
-                    if UP[l]:
-                        ZB0[c, l] = ZP[c, l]
-                        ZB1[c, l] = Z[c, l]
             for l in range(nl):
-                if UP[l]:
-                    sb0[l] = s_pr[l]
-                    sb1[l] = slots[l]
-                s_pr[l] = slots[l]
+                if UP[l] and not dead[l]:
+                    for c in range(nd, na):
+                        zl[c] = Z[c, l]
+                    for c in range(nd):
+                        zl[c] = ZPP[c, l]
+                    _refine_peak(l, sPP[l], zl, ws, met2[l])
+                    for c in range(nd):
+                        zl[c] = ZP[c, l]
+                    _refine_peak(l, sP[l], zl, ws, met2[l])
+        if i + 1 >= i_first:
             for c in range(nd):
                 for l in range(nl):
+                    ZPP[c, l] = ZP[c, l]
                     ZP[c, l] = Z[c, l]
-        else:
-            if i + 1 == i_first:
-                for c in range(nd):
-                    for l in range(nl):
-                        ZP[c, l] = Z[c, l]
-                for l in range(nl):
-                    s_pr[l] = slots[l]
+            for l in range(nl):
+                FPP[l] = FP[l]
+                FP[l] = FC[l]
+                sPP[l] = sP[l]
+                sP[l] = slots[l]
     for l in range(nl):
         counters2[l, 1] += n_steps
         if dead[l]:
@@ -1675,13 +1650,10 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
             if not np.isfinite(zl[c]):
                 counters2[l, 2] = _k.STATUS_NONFINITE
             y02[l, c] = zl[c]
-        if sb0[l] >= 0:
-            for c in range(nd):
-                zl[c] = ZB0[c, l]
-            _refine_peak(l, sb0[l], zl, ws, met)
-            for c in range(nd):
-                zl[c] = ZB1[c, l]
-            _refine_peak(l, sb1[l], zl, ws, met)
+        # the last step: its maximum has no later sample to show it
+        for c in range(nd):
+            zl[c] = ZPP[c, l]
+        _refine_peak(l, sPP[l], zl, ws, met)
 
 
 @njit(parallel=True)
