@@ -418,8 +418,10 @@ def track_network(setup: TrackSetup) -> Network:
     return net
 
 
-def run_track(setup: TrackSetup | None = None, *, duration: float = 10.0, dt: float = 1e-3) -> TrackResult:
-    """Simulate inertance tracking (see :class:`TrackSetup`)."""
+def run_track(setup: TrackSetup | None = None, *, duration: float = 10.0, dt: float = 1e-3,
+              **kwargs) -> TrackResult:
+    """Simulate inertance tracking (see :class:`TrackSetup`); ``kwargs`` go to
+    :func:`~inerter.engine.core.simulate` (``method``, ``substeps``)."""
     from .controllers import CoilDrive, InertanceTracking
 
     setup = setup or TrackSetup()
@@ -431,7 +433,7 @@ def run_track(setup: TrackSetup | None = None, *, duration: float = 10.0, dt: fl
         drive=CoilDrive(setup.device) if setup.current_drive else None,
         sample_period=setup.sample_period,
     )
-    res = simulate(track_network(setup), duration=duration, dt=dt, controller=ctrl)
+    res = simulate(track_network(setup), duration=duration, dt=dt, controller=ctrl, **kwargs)
     return TrackResult(setup, res, ctrl.history)
 
 

@@ -1599,7 +1599,8 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
         if inwin:
             # |F| at the step ends; at a local maximum of the samples that comes near the
             # largest so far, the true maximum is sought on the exact flow of the two
-            # steps around that sample (ringing makes peaks of nearly equal height)
+            # steps around that sample (ringing makes peaks of nearly equal height).  The
+            # step holding the window start has its pieces searched in _interval.
             for l in range(nl):
                 GV[l] = 0.0
             for c in range(nd):
@@ -1608,7 +1609,7 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
             for l in range(nl):
                 f = abs(GV[l] + PRC[l])
                 FC[l] = f
-                UP[l] = (i - 1 >= i_win[l] and FP[l] >= FPP[l] and FP[l] > f
+                UP[l] = (i - 2 >= i_win[l] and FP[l] >= FPP[l] and FP[l] > f
                          and FP[l] >= 0.998 * max(PEAK[l], met2[l, M_PEAK]))
                 if i >= i_win[l] and f > PEAK[l]:
                     PEAK[l] = f
@@ -1622,6 +1623,7 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                     for c in range(nd):
                         zl[c] = ZP[c, l]
                     _refine_peak(l, sP[l], zl, ws, met2[l])
+                    counters2[l, 3] += 1
         if i + 1 >= i_first:
             for c in range(nd):
                 for l in range(nl):

@@ -302,6 +302,20 @@ def _exact_workspace(sys: CompiledSystem, h: float, n_lanes: int = 1):
     return _ex.workspace(P2, IX2, sys.n_groups, float(h), MC2)
 
 
+def _exact_ok(sys: CompiledSystem) -> bool:
+    from . import _exact as _ex
+
+    kinds = set(sys.src_kind.tolist()) | set(sys.fsrc_kind.tolist())
+    return kinds <= set(_ex.supported_kinds()) and not np.any(sys.kinematic)
+
+
+def _resolve_method(method, sys: CompiledSystem) -> str:
+    """``"auto"``: the exact propagator where the network allows it, else DOP853."""
+    if method == "auto":
+        return "exact" if _exact_ok(sys) else "dop853"
+    return method
+
+
 def _method(method):
     if method == "exact":
         return None
@@ -309,7 +323,7 @@ def _method(method):
         A, B, C, _ = METHODS[method]
     except KeyError:
         raise InerterValueError(
-            f"`method` must be one of {sorted(METHODS) + ['exact']}, got {method!r}."
+            f"`method` must be one of {['auto', 'exact'] + sorted(METHODS)}, got {method!r}."
         ) from None
     return A, B, C
 
@@ -416,7 +430,7 @@ def simulate(
     duration: float,
     dt: float = 1e-3,
     substeps: int = 1,
-    method: str = "dop853",
+    method: str = "auto",
     t0: float = 0.0,
     x0: Mapping[str, float] | None = None,
     v0: Mapping[str, float] | None = None,
@@ -435,10 +449,11 @@ def simulate(
         Output step [s] (default 1 ms).  Outputs are on the grid ``t0 + k·dt``.
     substeps : int
         Internal Runge-Kutta steps per output step (default 1).
-    method : {"dop853", "rk4", "exact"}
-        How each mode is integrated between events: a fixed-step Runge-Kutta tableau
-        (orders 8 and 4), or ``"exact"``, the matrix exponential of the mode (no
-        truncation error; sources must be constants and sines; several times faster).
+    method : {"auto", "exact", "dop853", "rk4"}
+        How each mode is integrated between events: ``"exact"``, the matrix exponential
+        of the mode (no truncation error; sources must be constants and sines; several
+        times faster), or a fixed-step Runge-Kutta tableau (orders 8 and 4).  ``"auto"``
+        (default): exact where the network allows it, else DOP853.
     t0 : float
         Start time [s].
     x0, v0 : mapping, optional
@@ -467,7 +482,7 @@ def simulate(
     """
     sys = _as_system(system)
     n_out, h = _grid(duration, dt, substeps, t0)
-    tab = _method(method)
+    tab = _method(_resolve_method(method, sys))
     ws = _exact_workspace(sys, h) if tab is None else None
     y = _initial_state(sys, x0, v0)
     nf = sys.n_free
@@ -621,7 +636,7 @@ def simulate_batch(
     duration: float,
     dt: float = 1e-3,
     substeps: int = 1,
-    method: str = "dop853",
+    method: str = "auto",
     t0: float = 0.0,
 ) -> list[SimulationResult]:
     """Run many networks of one structure in one compiled, multi-threaded call.
@@ -633,7 +648,7 @@ def simulate_batch(
     syss = _same_structure(systems)
     ref = syss[0]
     n_out, h = _grid(duration, dt, substeps, t0)
-    tab = _method(method)
+    tab = _method(_resolve_method(method, ref))
     if tab is None:
         _exact_workspace(ref, h)  # the one-line error when the network is outside it
         _same_sines(syss)
@@ -782,6 +797,7 @@ def steady_cycle(
         "equivalent_inertance_kg": beq,
         "status": counters[:, 2].copy(),
         "n_events": counters[:, 0].copy(),
+        "n_peak_refinements": counters[:, 3].copy(),
     }
 
 

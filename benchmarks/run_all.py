@@ -1,0 +1,304 @@
+"""All performance benchmarks in one table (issue 7): ratios measured side by side.
+
+    python benchmarks/run_all.py            # about 5 minutes on a 2-core machine
+    python benchmarks/run_all.py --quick    # smaller batches, about 2 minutes
+    python benchmarks/run_all.py --million  # also run the 10^6-run sweep in full
+
+Rows:
+
+* single 10-s rig run: inerter (exact propagator, and DOP853) against scipy
+  ``solve_ivp`` with events (RK45, DOP853, LSODA at two tolerances), every error
+  against the same tight reference; OpenSees where openseespy imports;
+* batch (``steady_cycle``, the vectorised exact kernel, last-cycle measures) against a
+  numpy-vectorised fixed-step RK4 over the same runs (tanh-regularised friction, as a
+  user would write it), against the single-run compiled loop (one ``simulate`` per
+  run) and against scipy with events per run (including this process's start: the
+  interpreter, imports and loading the compiled kernels from numba's cache);
+* system-steps per second per core against this machine's assumed peak;
+* a sweep of 10^5 runs in process against a Dask LocalCluster, and Dask's per-task
+  overhead;
+* compile time of the first call, with an empty numba cache and with it filled.
+
+The machine is noisy: quote the ratios, not the seconds.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+_spec = importlib.util.spec_from_file_location("scipy_reference", HERE / "scipy_reference.py")
+ref_mod = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(ref_mod)
+
+CASE = dict(amplitude=0.02, frequency=1.0, bound=1310.0, inertance=600.0, stiffness=5.5e6,
+            damping=7000.0)
+T_END = 10.0
+#: assumed peak of one core here: 2.1 GHz x 2 AVX-512 FMA units x 8 doubles
+PEAK_FMA_PER_S = 2.1e9 * 2 * 8
+#: multiply-adds of one vectorised rig step (4x4 propagator rows + offsets, the sine
+#: rotation, two event rows): what the peak in system-steps/s is counted with
+FMA_PER_RIG_STEP = 8 + 2 + 4 + 2 + 8 + 2
+
+rows = []
+
+
+def row(name, value, unit="", note=""):
+    rows.append((name, value, unit, note))
+    print(f"  {name:64s} {value:>12} {unit:10s} {note}", flush=True)
+
+
+def best_of(fn, repeat):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def rig_network(amplitude=CASE["amplitude"], frequency=CASE["frequency"], bound=CASE["bound"]):
+    from inerter import Network, Sine
+
+    n = Network()
+    n.add_node("x1")
+    n.add_node("x2")
+    n.add_inerter("b", "x1", "x2", CASE["inertance"])
+    n.add_friction("mr", "x1", "x2", float(bound))
+    n.add_spring("ks", "x2", "ground", CASE["stiffness"])
+    n.add_damper("cs", "x2", "ground", CASE["damping"])
+    n.prescribe("x1", Sine(amplitude=float(amplitude), frequency=float(frequency)))
+    return n
+
+
+# ---------------------------------------------------------------------------- single run
+def bench_single(repeat):
+    from inerter import simulate
+
+    print("single 10-s rig run (1 Hz, 20 mm, 1310 N); time ratio = other / inerter exact")
+    t_eval = np.round(np.arange(0, int(T_END * 1000) + 1) * 1e-3, 12)
+    ref = ref_mod.solve_rig_scipy(**CASE, t_end=T_END, t_eval=t_eval, rtol=1e-13, atol=1e-16)
+    last = t_eval >= T_END - 1.0 / CASE["frequency"] - 1e-12
+    peak = np.max(np.abs(ref["force"][last]))
+
+    def err(force):
+        return float(np.max(np.abs(force[last] - ref["force"][last])) / peak)
+
+    net = rig_network()
+    simulate(net, duration=T_END, method="exact")
+    simulate(net, duration=T_END, method="dop853")
+    t_ex, r = best_of(lambda: simulate(net, duration=T_END, method="exact"), repeat)
+    row("inerter exact: time per run", f"{t_ex * 1e3:.2f}", "ms", f"error {err(r.transmitted_force()):.1e}")
+    t_rk, r2 = best_of(lambda: simulate(net, duration=T_END, method="dop853"), repeat)
+    row("inerter DOP853 1 ms / exact", f"{t_rk / t_ex:.1f}x", "", f"error {err(r2.transmitted_force()):.1e}")
+    best = None
+    for method in ("RK45", "DOP853", "LSODA"):
+        for rtol, atol in ((1e-8, 1e-11), (1e-10, 1e-13)):
+            t_s, s = best_of(lambda: ref_mod.solve_rig_scipy(
+                **CASE, t_end=T_END, t_eval=t_eval, method=method, rtol=rtol, atol=atol),
+                max(1, repeat // 2))
+            e = err(s["force"])
+            row(f"scipy solve_ivp {method} + events rtol {rtol:g} / exact", f"{t_s / t_ex:.0f}x",
+                "", f"error {e:.1e}")
+            if e <= 1e-6 and (best is None or t_s < best[1]):
+                best = (f"{method} rtol {rtol:g}", t_s)
+    row("SPEED-UP over the best scipy option at <= 1e-6 (target >= 100x)",
+        f"{best[1] / t_ex:.0f}x", "", best[0])
+    try:
+        import openseespy.opensees  # noqa: F401
+
+        row("OpenSees", "n/a", "", "openseespy imports, but has no stick-slip inerter element")
+    except Exception as exc:  # noqa: BLE001 - any import failure
+        row("OpenSees", "n/a", "", f"openseespy does not import here ({type(exc).__name__})")
+    return best[1]
+
+
+# ------------------------------------------------------------------------------ batch
+def numpy_rk4(amp, freq, bound, dt, t_end, eps):
+    """What a numpy user writes: all runs as vectors, fixed-step RK4, friction
+    regularised as bound·tanh(w/eps) (a sign() would chatter).  Returns the last-cycle
+    peak |F| per run."""
+    b, k, c = CASE["inertance"], CASE["stiffness"], CASE["damping"]
+    om = 2 * np.pi * freq
+    n = int(round(t_end / dt))
+    xm = np.zeros_like(amp)
+    vm = np.zeros_like(amp)
+    peak = np.zeros_like(amp)
+    t_last = t_end - 1.0 / freq
+
+    def acc(t, xm, vm):
+        v1 = amp * om * np.cos(om * t)
+        a1 = -amp * om * om * np.sin(om * t)
+        fr = bound * np.tanh((v1 - vm) / eps)
+        # b (a1 - am) + fr = k xm + c vm  (the nut between inerter/friction and screw)
+        return a1 + (fr - k * xm - c * vm) / b
+
+    for i in range(n):
+        t = i * dt
+        k1x, k1v = vm, acc(t, xm, vm)
+        k2x, k2v = vm + 0.5 * dt * k1v, acc(t + 0.5 * dt, xm + 0.5 * dt * k1x, vm + 0.5 * dt * k1v)
+        k3x, k3v = vm + 0.5 * dt * k2v, acc(t + 0.5 * dt, xm + 0.5 * dt * k2x, vm + 0.5 * dt * k2v)
+        k4x, k4v = vm + dt * k3v, acc(t + dt, xm + dt * k3x, vm + dt * k3v)
+        xm = xm + dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x)
+        vm = vm + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        F = np.abs(k * xm + c * vm)
+        peak = np.where(t + dt >= t_last, np.maximum(peak, F), peak)
+    return peak
+
+
+def bench_batch(n_batch, t_scipy_run, quick=False):
+    from inerter.engine.core import simulate, steady_cycle
+
+    print(f"batch of {n_batch} 10-s rig runs (random amplitude, frequency, bound)")
+    rng = np.random.default_rng(7)
+    amp = rng.uniform(0.01, 0.03, n_batch)
+    freq = rng.uniform(0.5, 2.0, n_batch)
+    bound = 310.0 + rng.uniform(0.0, 3000.0, n_batch)
+    net = rig_network()
+    vary = {"x1.amplitude": amp, "x1.frequency": freq, "mr.bound": bound}
+
+    def batch(sl=slice(None)):
+        return steady_cycle(net, duration=T_END, window=1 / freq[sl], reference="x1",
+                            vary={k: v[sl] for k, v in vary.items()})
+
+    batch(slice(0, 64))
+    t_b, out = best_of(batch, 1)
+    per = t_b / n_batch
+    row("inerter batch (steady_cycle): time per run", f"{per * 1e6:.0f}", "us",
+        f"{out['n_events'].mean():.0f} events/run, status 0: {np.mean(out['status'] == 0):.0%}")
+    steps = n_batch * T_END / 1e-3
+    cores = os.cpu_count() or 1
+    sps = steps / t_b / cores
+    row("system-steps per second per core", f"{sps:.2e}", "1/s",
+        f"target >= 3e8; {cores} cores")
+    peak_sps = PEAK_FMA_PER_S / FMA_PER_RIG_STEP
+    row("  assumed peak (2.1 GHz x 16 DP FMA/cycle / 26 FMA per step)", f"{peak_sps:.2e}", "1/s",
+        f"measured = {sps / peak_sps:.1%} of it (events, windows and set-up included)")
+    row("10^6 runs of the 10-s rig (extrapolated from this batch)", f"{per * 1e6:.0f}", "s",
+        "target < 120 s")
+    # peaks against the exact single runs
+    idx = np.arange(0, n_batch, max(1, n_batch // 8))[:8]
+    worst = 0.0
+    t_single = []
+    for i in idx:
+        n1 = rig_network(amp[i], freq[i], bound[i])
+        t = time.perf_counter()
+        r = simulate(n1, duration=T_END, dt=1e-3, method="exact")
+        t_single.append(time.perf_counter() - t)
+        fine = simulate(n1, duration=T_END, dt=1e-5, method="exact")
+        m = fine.time >= T_END - 1 / freq[i] - 1e-12
+        pk = np.abs(fine.transmitted_force()[m]).max()
+        worst = max(worst, abs(out["peak_force_N"][i] / pk - 1))
+    row("  peak |F| vs a 100x finer exact run (worst of 8)", f"{worst:.1e}", "", "target <= 1e-3")
+    row("single-run compiled loop (simulate per run) / batch", f"{np.median(t_single) / per:.0f}x", "",
+        "full time series kept per run")
+    # numpy-vectorised RK4 on the same runs (fewer: it is slow), two step sizes
+    m = min(n_batch, 1000)
+    for dt, eps in ((1e-3, 1e-3), (2e-4, 1e-4))[: 1 if quick else 2]:
+        t_np, pk_np = best_of(lambda: numpy_rk4(amp[:m], freq[:m], bound[:m], dt, T_END, eps), 1)
+        e = np.max(np.abs(pk_np / out["peak_force_N"][:m] - 1))
+        row(f"numpy-vectorised RK4 dt {dt:g}, tanh eps {eps:g} / batch", f"{t_np / m / per:.0f}x", "",
+            f"worst peak error {e:.1e}")
+    # scipy with events per run, including process start
+    code = ("import time, numpy as np; t=time.perf_counter(); "
+            "import sys; sys.path.insert(0, %r); import run_all as ra; "
+            "from inerter.engine.core import steady_cycle; "
+            "n=%d; rng=np.random.default_rng(7); f=rng.uniform(0.5,2,n); "
+            "steady_cycle(ra.rig_network(), duration=10.0, window=1/f, reference='x1', "
+            "vary={'x1.frequency': f}); print(time.perf_counter()-t)" % (str(HERE), n_batch))
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    total = time.perf_counter() - t0
+    row("scipy + events per run / batch per run incl. process start",
+        f"{t_scipy_run / (total / n_batch):.0f}x", "", f"target >= 1000x; {total:.1f} s for the whole process")
+
+
+# ------------------------------------------------------------------------------ dask
+def bench_dask(n_sweep):
+    from inerter.sweep import SweepSpec, run_sweep
+
+    print(f"sweep of {n_sweep} runs in process vs a Dask LocalCluster (2 workers, 1 thread each)")
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        row("Dask", "n/a", "", "dask.distributed not installed")
+        return
+    spec = SweepSpec(ranges={"amplitude": "0.01:0.03", "frequency": "0.5:2", "mr_force": "0:3000"},
+                     samples=n_sweep, duration=T_END, seed=1, chunk_size=max(1, n_sweep // 8))
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        run_sweep(spec, Path(tmp) / "a.csv")
+        t_in = time.perf_counter() - t
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            client.run(lambda: __import__("inerter.engine._exact"))  # workers import and load
+            t = time.perf_counter()
+            futs = client.map(lambda i: i, range(1000))
+            client.gather(futs)
+            per_task = (time.perf_counter() - t) / 1000
+            t = time.perf_counter()
+            run_sweep(spec, Path(tmp) / "b.csv", scheduler=cluster.scheduler_address)
+            t_dask = time.perf_counter() - t
+    row("in process: time for the sweep", f"{t_in:.1f}", "s", f"{spec.chunk_size} runs per chunk")
+    row("Dask LocalCluster / in process", f"{t_dask / t_in:.2f}x", "", "target <= 1.2x")
+    row("Dask per-task overhead", f"{per_task * 1e3:.2f}", "ms", "1000 empty tasks")
+
+
+# ---------------------------------------------------------------------------- compile
+_SNIPPET = (
+    "import time, sys; sys.path.insert(0, %r); import run_all as ra; t=time.perf_counter(); "
+    "from inerter import simulate; from inerter.engine.core import steady_cycle; "
+    "n=ra.rig_network(); t1=time.perf_counter(); simulate(n, duration=1.0, method='exact'); "
+    "t2=time.perf_counter(); steady_cycle(n, duration=1.0, window=1.0, reference='x1'); "
+    "t3=time.perf_counter(); print(t2-t1, t3-t2)" % str(HERE)
+)
+
+
+def bench_compile():
+    print("first call in a fresh process")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        out = []
+        for _ in range(2):
+            p = subprocess.run([sys.executable, "-c", _SNIPPET], env=env, capture_output=True,
+                               text=True, check=True)
+            out.append([float(v) for v in p.stdout.split()])
+    row("simulate(method='exact'): empty cache / cached", f"{out[0][0]:.1f} / {out[1][0]:.2f}", "s")
+    row("steady_cycle (batch kernel): empty cache / cached", f"{out[0][1]:.1f} / {out[1][1]:.2f}", "s")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="smaller batches")
+    ap.add_argument("--million", action="store_true", help="also run 10^6 runs in full")
+    ap.add_argument("--no-compile", action="store_true", help="skip the compile-time processes")
+    args = ap.parse_args(argv)
+    n_batch = 4000 if args.quick else 20000
+    t_scipy = bench_single(3 if args.quick else 5)
+    bench_batch(n_batch, t_scipy, args.quick)
+    bench_dask(10_000 if args.quick else 100_000)
+    if args.million:
+        from inerter.engine.core import steady_cycle
+
+        rng = np.random.default_rng(11)
+        f = rng.uniform(0.5, 2.0, 1_000_000)
+        t = time.perf_counter()
+        steady_cycle(rig_network(), duration=T_END, window=1 / f, reference="x1",
+                     vary={"x1.frequency": f, "x1.amplitude": rng.uniform(0.01, 0.03, f.size),
+                           "mr.bound": 310 + rng.uniform(0, 3000, f.size)})
+        row("10^6 runs of the 10-s rig, measured", f"{time.perf_counter() - t:.0f}", "s",
+            "target < 120 s")
+    if not args.no_compile:
+        bench_compile()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,190 @@
+"""The exact propagator (method="exact") and its batched kernel (steady_cycle) against
+oracles: closed forms at large steps, the Runge-Kutta kernel, scipy's matrix
+exponential, energy balance, batch = single run bitwise, and lane independence."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from inerter import InerterValueError, Network, RigSetup, SAIModel, Sine, compile_network, simulate
+from inerter import simulate_batch
+from inerter.engine import _exact as ex
+from inerter.engine.core import _exact_workspace, steady_cycle
+from inerter.excitation import Recorded
+from inerter.systems import rig_network
+from tests.test_engine import base_excited_sdof, sdof_closed_form
+
+
+@pytest.mark.parametrize("dt", [1e-3, 2e-2])
+def test_linear_sdof_is_exact_at_any_step(dt):
+    """No truncation error: at a step of 20 ms (ω·h ≈ 1.4) the closed form still holds to
+    round-off, where DOP853 at 1 ms was only asked for 1e-9."""
+    r = simulate(base_excited_sdof(b=1.5), duration=2.0, dt=dt, method="exact")
+    exact = sdof_closed_form(r.time, b=1.5)
+    assert np.max(np.abs(r.node("m")[0] - exact)) / np.max(np.abs(exact)) < 1e-12
+
+
+def test_propagator_equals_scipy_expm():
+    sys_ = compile_network(rig_network(RigSetup(sai=SAIModel(mr_force=1000.0))))
+    ws = _exact_workspace(sys_, 1e-3)
+    z = np.zeros(ws[0][ex.L_NA])
+    modes = np.zeros(1, dtype=np.int64)
+    counters = np.zeros(4, dtype=np.int64)
+    for m in (0, 1, -1):
+        modes[0] = m
+        s = ex._slot(0, ex.mode_code(modes, 1), ws)
+        A, Phi = ws[6][0, s], ws[7][0, s]
+        ref = scipy.linalg.expm(A * 1e-3)
+        assert np.max(np.abs(Phi - ref) / (np.abs(ref) + 1e-300 + np.abs(ref).max(axis=1, keepdims=True))) < 1e-14
+    assert ex._lane_init(0, z, modes, np.zeros(2), sys_.kernel_bounds(sys_.bounds), np.zeros(0),
+                         0.0, ws, counters) >= 0
+
+
+@pytest.mark.parametrize("mr_force", [0.0, 1000.0, 3000.0, 1e6])
+def test_exact_equals_dop853_on_the_rig(mr_force):
+    """Slipping always (small bound relative to the drive), stick-slip, and sticking
+    throughout (1 MN): the same mode history and forces within the Runge-Kutta error."""
+    net = rig_network(RigSetup(sai=SAIModel(friction=0.0 if mr_force == 0 else 310.0,
+                                            mr_force=mr_force)))
+    a = simulate(net, duration=5.0, method="exact")
+    b = simulate(net, duration=5.0, method="dop853", substeps=2)
+    assert a.success and b.success
+    if mr_force > 0:  # with a zero bound the slip direction at w = 0 carries no force
+        np.testing.assert_array_equal(a.modes, b.modes)
+    Fa, Fb = a.transmitted_force(), b.transmitted_force()
+    assert np.max(np.abs(Fa - Fb)) <= 1e-9 * np.max(np.abs(Fb))
+    if mr_force == 1e6:
+        assert a.n_events <= 1 and np.all(a.modes[1:] == 0)
+
+
+def test_energy_balance_closes_to_round_off():
+    r = simulate(rig_network(RigSetup(sai=SAIModel(mr_force=1500.0))), duration=5.0,
+                 method="exact")
+    e = r.energy
+    assert np.max(np.abs(e["balance_J"])) < 1e-11 * e["input_J"][-1]
+    assert np.all(np.diff(e["friction_J"]) >= -1e-12) and np.all(np.diff(e["damping_J"]) >= -1e-12)
+
+
+def _random_rigs(n, seed):
+    rng = np.random.default_rng(seed)
+    bounds = np.concatenate([[0.0, 5e5], rng.uniform(0.0, 4000.0, n - 2)])  # never / always stick
+    return [rig_network(RigSetup(amplitude=a, frequency=f,
+                                 sai=SAIModel(friction=0.0, mr_force=m)))
+            for a, f, m in zip(rng.uniform(0.01, 0.03, n), rng.uniform(0.5, 2.0, n), bounds)]
+
+
+def test_batch_equals_single_runs_bitwise():
+    nets = _random_rigs(10, 4)
+    batch = simulate_batch(nets, duration=4.0, method="exact")
+    for net, rb in zip(nets, batch):
+        rs = simulate(net, duration=4.0, method="exact")
+        np.testing.assert_array_equal(rs.x, rb.x)
+        np.testing.assert_array_equal(rs.modes, rb.modes)
+        np.testing.assert_array_equal(rs.energy["input_J"], rb.energy["input_J"])
+
+
+def test_steady_cycle_lanes_are_independent():
+    """A run's measures do not depend on which runs share its block of lanes."""
+    nets = _random_rigs(40, 9)
+    f = np.array([n.prescribed["x1"].frequency for n in nets])
+    whole = steady_cycle(nets, duration=4.0, window=1 / f, reference="x1")
+    rev = steady_cycle(nets[::-1], duration=4.0, window=1 / f[::-1], reference="x1")
+    parts = [steady_cycle(nets[i:i + 7], duration=4.0, window=1 / f[i:i + 7], reference="x1")
+             for i in range(0, 40, 7)]
+    for k in whole:
+        np.testing.assert_array_equal(whole[k], rev[k][::-1])
+        np.testing.assert_array_equal(whole[k], np.concatenate([p[k] for p in parts]))
+    assert np.all(whole["status"] == 0)
+
+
+def test_steady_cycle_matches_a_fine_single_run():
+    """Peak, rms, dissipated energy and least-squares inertance over the last cycle
+    against a run sampled 100x finer (trapezoid rule; the window of 1/0.8 s falls on
+    its grid), and the dissipated energy against the input work (steady state)."""
+    net = rig_network(RigSetup(amplitude=0.02, frequency=0.8, sai=SAIModel(mr_force=1000.0)))
+    out = steady_cycle(net, duration=10.0, window=1.25, reference="x1")
+    r = simulate(net, duration=10.0, dt=1e-5, method="exact")
+    m = r.time >= 10.0 - 1.25 - 1e-12
+    F, a, t = r.transmitted_force()[m], r.node("x1")[2][m], r.time[m]
+    diss = r.energy["damping_J"] + r.energy["friction_J"]
+    i = np.flatnonzero(m)
+    assert out["peak_force_N"][0] == pytest.approx(np.abs(F).max(), rel=1e-7)
+    assert out["rms_force_N"][0] == pytest.approx(np.sqrt(np.trapezoid(F * F, t) / 1.25), rel=1e-8)
+    assert out["dissipated_energy_J"][0] == pytest.approx(diss[i[-1]] - diss[i[0]], rel=1e-9)
+    assert out["equivalent_inertance_kg"][0] == pytest.approx(
+        np.trapezoid(F * a, t) / np.trapezoid(a * a, t), rel=1e-7)
+    work = r.energy["input_J"]
+    assert out["dissipated_energy_J"][0] == pytest.approx(work[i[-1]] - work[i[0]], rel=1e-3)
+
+
+def test_vary_equals_one_network_per_run():
+    f = np.array([0.6, 1.1, 1.7])
+    bound = np.array([400.0, 1500.0, 2800.0])
+    packed = steady_cycle(rig_network(RigSetup(sai=SAIModel(friction=0.0))), duration=3.0,
+                          window=1 / f, reference="x1",
+                          vary={"x1.frequency": f, "sai.friction.bound": bound})
+    nets = [rig_network(RigSetup(frequency=fk, sai=SAIModel(friction=0.0, mr_force=bk)))
+            for fk, bk in zip(f, bound)]
+    listed = steady_cycle(nets, duration=3.0, window=1 / f, reference="x1")
+    for k in packed:
+        np.testing.assert_array_equal(packed[k], listed[k])
+
+
+def test_auto_falls_back_and_exact_refuses_other_sources():
+    t = np.linspace(0, 2, 201)
+    net = Network()
+    net.add_node("x1")
+    net.add_node("m", mass=1.0)
+    net.add_spring("k", "m", "x1", 100.0)
+    net.add_friction("f", "m", "ground", 0.5)
+    net.prescribe("x1", Recorded(t, 0.01 * np.sin(2 * np.pi * t)))
+    auto = simulate(net, duration=1.0)
+    rk = simulate(net, duration=1.0, method="dop853")
+    np.testing.assert_array_equal(auto.x, rk.x)
+    with pytest.raises(InerterValueError, match="exact.*Constant, Sine or MultiSine"):
+        simulate(net, duration=1.0, method="exact")
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(window=20.0), "window"),
+    (dict(window=0.0), "window"),
+    (dict(vary={"x9.frequency": [1.0]}), "unknown entry"),
+    (dict(vary={"x1.frequency": [1.0, -1.0]}), "frequencies"),
+    (dict(vary={"x1.frequency": [1.0], "sai.friction.bound": [1.0, 2.0]}), "same length"),
+])
+def test_steady_cycle_argument_errors(kw, match):
+    base = dict(duration=2.0, window=1.0, reference="x1")
+    base.update(kw)
+    with pytest.raises(InerterValueError, match=match):
+        steady_cycle(rig_network(RigSetup()), **base)
+
+
+def test_controlled_run_equals_runge_kutta():
+    """Bounds changed by a controller every sample: exact and DOP853 agree."""
+    from inerter.systems import TrackSetup, run_track
+
+    a = run_track(TrackSetup(), duration=2.0, method="exact")
+    b = run_track(TrackSetup(), duration=2.0, method="dop853", substeps=2)
+    Fa, Fb = a.force, b.force
+    assert np.max(np.abs(Fa - Fb)) <= 1e-7 * np.max(np.abs(Fb))
+
+
+def test_multisine_and_applied_force_sources():
+    """Several sine components and a sine force on a mass: exact = DOP853 closely."""
+    from inerter.excitation import MultiSine
+
+    net = Network()
+    net.add_node("base")
+    net.add_node("m", mass=3.0)
+    net.add_node("n", mass=1.0)
+    net.add_spring("k1", "m", "base", 4e3)
+    net.add_damper("c1", "m", "base", 20.0)
+    net.add_spring("k2", "n", "m", 2e3)
+    net.add_friction("f", "n", "m", 5.0)
+    net.prescribe("base", MultiSine(components=((0.01, 1.0, 0.0), (0.002, 7.0, 0.3)), offset=0.001))
+    net.apply_force("n", Sine(amplitude=3.0, frequency=2.5))
+    a = simulate(net, duration=3.0, method="exact")
+    b = simulate(net, duration=3.0, method="dop853", substeps=4)
+    assert a.success and np.max(np.abs(a.x - b.x)) <= 1e-9 * np.max(np.abs(b.x))
+    assert np.max(np.abs(a.energy["balance_J"])) < 1e-10 * a.energy["input_J"][-1]
