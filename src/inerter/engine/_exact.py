@@ -769,10 +769,10 @@ def _poly(cf, K, theta):
 def _first_root(cf, K):
     """First θ in (0, 1] where the polynomial ``cf`` (nonnegative at 0 up to round-off)
     becomes negative: the smallest float found with a negative value just after the
-    root (Newton from a bracket of a 16-point scan, safeguarded by bisection), or 2.0
+    root (Newton from a bracket of an 8-point scan, safeguarded by bisection), or 2.0
     if the polynomial stays nonnegative on the scan (steps resolve the dynamics, so
     the flow is smooth on this scale)."""
-    n_scan = 16
+    n_scan = 8
     lo = 0.0
     hi = 0.0
     plo = 0.0

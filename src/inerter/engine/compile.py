@@ -160,6 +160,36 @@ def compile_network(net: Network) -> CompiledSystem:
     """
     if not isinstance(net, Network):
         raise InerterValueError(f"expected a Network, got {type(net).__name__}.")
+    key = _content(net)
+    held = getattr(net, "_compiled", None)
+    if held is not None and _same_content(held[0], key):
+        return held[1]
+    out = _compile(net)
+    net._compiled = (key, out)
+    return out
+
+
+def _content(net: Network) -> tuple:
+    """What a network is made of: its (immutable) nodes, elements and signals."""
+    return (net.terminals, tuple(net.nodes.items()), tuple(net.elements.items()),
+            tuple(net.prescribed.items()), tuple(net.forces.items()))
+
+
+def _same_content(a: tuple, b: tuple) -> bool:
+    """The same names bound to the very same immutable objects (so compiling again would
+    give the same system)."""
+    if a[0] != b[0]:
+        return False
+    for xa, xb in zip(a[1:], b[1:]):
+        if len(xa) != len(xb):
+            return False
+        for (ka, va), (kb, vb) in zip(xa, xb):
+            if ka != kb or va is not vb:
+                return False
+    return True
+
+
+def _compile(net: Network) -> CompiledSystem:
     _check_connected(net)
     free = tuple(net.free_nodes())
     driven = tuple(net.driven_nodes())

@@ -151,7 +151,8 @@ class SimulationResult:
         initial value) and ``balance_J`` (input − stored − dissipated: zero up to
         integration error).
     n_events, n_steps : int
-        Mode switches located; Runge-Kutta steps taken (including event location).
+        Mode switches located; steps taken (whole steps plus the pieces of steps
+        split by events).
     status : int
         0 when the run succeeded; see ``STATUS_MESSAGES``.
     """
