@@ -319,12 +319,30 @@ def _balance(A, n, Ab, d):
 
 
 @njit
-def _expm(Am, n, h, out):
-    """``expm(Am·h)``: the matrix balanced (exact power-of-two scaling), a degree-18
-    Taylor series of the scaled matrix, squaring, and the balancing undone.  Balancing
-    keeps the mechanical modes' ``‖A h‖`` near ``ω h`` (without it the stiffness term
-    ``k/m·h`` forces squarings that each double the propagator's round-off, which then
-    accumulates over thousands of steps)."""
+def _matmul_into(A, B, n, out, scale):
+    """out = scale · A B (rows accumulated along B's rows: independent sums side by side,
+    each still over m in order)."""
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = 0.0
+        for m in range(n):
+            a = A[i, m]
+            if a != 0.0:
+                for j in range(n):
+                    out[i, j] += a * B[m, j]
+        if scale != 1.0:
+            for j in range(n):
+                out[i, j] *= scale
+
+
+@njit
+def _expm_many(Am, n, h, taus, out):
+    """``out[i] = expm(Am·taus[i]·h)`` (``taus`` in [0, 1]).  The matrix is balanced (exact
+    power-of-two scaling, so that the mechanical modes' ``‖A h‖`` is near ``ω h``:
+    without it the stiffness term ``k/m·h`` forces squarings that each double the
+    propagator's round-off, which then accumulates over thousands of steps); where
+    ``‖A h‖ <= 1/2`` one Taylor series ``T_k = (A h)^k / k!`` (summed to 1e-18) serves
+    every ``tau`` by Horner, else each is scaled by 2^-s, summed and squared s times."""
     Ab = np.zeros((n, n))
     d = np.zeros(n)
     _balance(Am, n, Ab, d)
@@ -335,41 +353,75 @@ def _expm(Am, n, h, out):
             s += abs(Ab[i, j])
         nrm = max(nrm, s)
     nrm *= abs(h)
-    sq = 0
-    while nrm > 0.25:
-        nrm *= 0.5
-        sq += 1
-    hs = h / (2.0 ** sq)
     X = np.zeros((n, n))
-    T = np.zeros((n, n))
     T2 = np.zeros((n, n))
-    for i in range(n):
-        X[i, i] = 1.0
-        T[i, i] = 1.0
-    for k in range(1, 19):
+    if nrm <= 0.5:
+        TT = np.zeros((31, n, n))
+        for i in range(n):
+            TT[0, i, i] = 1.0
+        K = 30
+        for k in range(1, 31):
+            _matmul_into(TT[k - 1], Ab, n, TT[k], h / k)
+            big = 0.0
+            for i in range(n):
+                for j in range(n):
+                    big = max(big, abs(TT[k, i, j]))
+            if big <= 1e-18:
+                K = k
+                break
+        for q in range(taus.shape[0]):
+            tau = taus[q]
+            for i in range(n):
+                for j in range(n):
+                    X[i, j] = TT[K, i, j]
+            for k in range(K - 1, -1, -1):
+                for i in range(n):
+                    for j in range(n):
+                        X[i, j] = X[i, j] * tau + TT[k, i, j]
+            for i in range(n):
+                for j in range(n):
+                    out[q, i, j] = d[i] * X[i, j] / d[j]
+        return
+    T = np.zeros((n, n))
+    for q in range(taus.shape[0]):
+        hq = taus[q] * h
+        sq = 0
+        nq = nrm * taus[q]
+        while nq > 0.25:
+            nq *= 0.5
+            sq += 1
+        hs = hq / (2.0 ** sq)
         for i in range(n):
             for j in range(n):
-                s = 0.0
-                for m in range(n):
-                    s += T[i, m] * Ab[m, j]
-                T2[i, j] = s * hs / k
+                X[i, j] = 0.0
+                T[i, j] = 0.0
+            X[i, i] = 1.0
+            T[i, i] = 1.0
+        for k in range(1, 19):
+            _matmul_into(T, Ab, n, T2, hs / k)
+            for i in range(n):
+                for j in range(n):
+                    T[i, j] = T2[i, j]
+                    X[i, j] += T2[i, j]
+        for _ in range(sq):
+            _matmul_into(X, X, n, T2, 1.0)
+            for i in range(n):
+                for j in range(n):
+                    X[i, j] = T2[i, j]
         for i in range(n):
             for j in range(n):
-                T[i, j] = T2[i, j]
-                X[i, j] += T2[i, j]
-    for _ in range(sq):
-        for i in range(n):
-            for j in range(n):
-                s = 0.0
-                for m in range(n):
-                    s += X[i, m] * X[m, j]
-                T2[i, j] = s
-        for i in range(n):
-            for j in range(n):
-                X[i, j] = T2[i, j]
+                out[q, i, j] = d[i] * X[i, j] / d[j]
+
+
+@njit
+def _expm(Am, n, h, out):
+    """``expm(Am·h)`` (see :func:`_expm_many`)."""
+    taus = np.ones(1)
+    res = np.zeros((1, n, n))
+    _expm_many(Am, n, h, taus, res)
     for i in range(n):
         for j in range(n):
-            out[i, j] = d[i] * X[i, j] / d[j]
+            out[i, j] = res[0, i, j]
 
 
 # ---------------------------------------------------------------------------------
@@ -599,26 +651,33 @@ def _nodes(l, s, ws):
     _sym_add(Q[4], R[o], R[o], 1.0)
     _sym_add(Q[5], R[o], R[o + 1], 1.0)
     _sym_add(Q[6], R[o + 1], R[o + 1], 1.0)
-    Fi = np.zeros((na, na))
     QF = np.zeros((na, na))
     W = NODE[l, s]
     W[:] = 0.0
+    FN = np.zeros((N_GL, na, na))
+    _expm_many(AM[l, s], na, h, GL_X, FN)
+    FT = np.zeros((na, na))
+    P = np.zeros((na, na))
+    live = np.zeros(N_CH, dtype=np.bool_)
+    for q in range(N_CH):
+        for r in range(na):
+            for c in range(na):
+                if Q[q, r, c] != 0.0:
+                    live[q] = True
     for i in range(N_GL):
-        _expm(AM[l, s], na, GL_X[i] * h, Fi)
+        Fi = FN[i]
         wq = GL_W[i] * h
+        for r in range(na):
+            for c in range(na):
+                FT[r, c] = Fi[c, r]
         for q in range(N_CH):
+            if not live[q]:
+                continue
+            _matmul_into(Q[q], Fi, na, QF, 1.0)
+            _matmul_into(FT, QF, na, P, 1.0)
             for r in range(na):
                 for c in range(na):
-                    acc = 0.0
-                    for m in range(na):
-                        acc += Q[q, r, m] * Fi[m, c]
-                    QF[r, c] = acc
-            for r in range(na):
-                for c in range(na):
-                    acc = 0.0
-                    for m in range(na):
-                        acc += Fi[m, r] * QF[m, c]
-                    W[q, r, c] += wq * acc
+                    W[q, r, c] += wq * P[r, c]
     mask = 0
     for q in range(N_CH):
         nz = False
