@@ -178,6 +178,18 @@ def _metrics(res, frequency: float) -> tuple:
 
 
 _STRUCTURAL = ("inertance", "screw_stiffness", "screw_damping")
+_SAMPLES: dict = {}
+
+
+def _cached_samples(spec: SweepSpec) -> dict:
+    """The design, made once per process (a Dask worker or this one) and reused by every
+    chunk: a 10^6-sample Latin hypercube takes a good fraction of a second."""
+    key = spec.fingerprint()
+    if key not in _SAMPLES:
+        if len(_SAMPLES) >= 4:
+            _SAMPLES.pop(next(iter(_SAMPLES)))
+        _SAMPLES[key] = samples(spec)
+    return _SAMPLES[key]
 
 
 def run_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
@@ -192,7 +204,7 @@ def run_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
     from .engine.core import simulate_batch, steady_cycle
     from .systems import RigSetup, rig_network
 
-    allv = samples(spec)
+    allv = _cached_samples(spec)
     vals = {k: v[start:stop] for k, v in allv.items()}
     n = stop - start
     if n <= 0:
