@@ -188,3 +188,20 @@ def test_multisine_and_applied_force_sources():
     b = simulate(net, duration=3.0, method="dop853", substeps=4)
     assert a.success and np.max(np.abs(a.x - b.x)) <= 1e-9 * np.max(np.abs(b.x))
     assert np.max(np.abs(a.energy["balance_J"])) < 1e-10 * a.energy["input_J"][-1]
+
+
+@pytest.mark.parametrize("amp, freq, mr", [
+    (0.019697628048371697, 1.815762886167441, 545.1347002595767),
+    (0.018566003154595452, 1.7876169601956464, 417.3411959132973),
+])
+def test_reversal_followed_by_a_second_reversal_in_the_same_step(amp, freq, mr):
+    """Found by a 10^5-run sweep: the element reverses through w = 0 and, 43 µs later in
+    the same step, reverses again.  The root finder must not settle on the new slip's
+    own zero at the start of the piece (that looped until the Zeno guard)."""
+    net = rig_network(RigSetup(amplitude=amp, frequency=freq, sai=SAIModel(mr_force=mr)))
+    a = simulate(net, duration=3.0, method="exact")
+    b = simulate(net, duration=3.0, method="dop853", substeps=2)
+    assert a.success
+    np.testing.assert_array_equal(a.modes, b.modes)
+    assert np.max(np.abs(a.transmitted_force() - b.transmitted_force())) <= 1e-8 * np.max(
+        np.abs(b.transmitted_force()))

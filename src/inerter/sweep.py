@@ -192,8 +192,11 @@ def _cached_samples(spec: SweepSpec) -> dict:
     return _SAMPLES[key]
 
 
-def run_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
+def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = None) -> dict:
     """Run samples ``start .. stop-1`` of the sweep; returns the result columns.
+
+    ``threads``: compiled threads to use (on a Dask worker: its own thread count, so that
+    workers sharing a machine do not oversubscribe its cores).
 
     The nonlinear model goes through :func:`inerter.engine.core.steady_cycle` (the
     batched exact kernel, results integrated exactly over the last cycle): one packed
@@ -204,6 +207,13 @@ def run_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
     from .engine.core import simulate_batch, steady_cycle
     from .systems import RigSetup, rig_network
 
+    if threads:
+        from .engine._jit import JIT_ENABLED
+
+        if JIT_ENABLED:
+            import numba
+
+            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     allv = _cached_samples(spec)
     vals = {k: v[start:stop] for k, v in allv.items()}
     n = stop - start
@@ -292,7 +302,10 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
         except (OSError, TimeoutError) as exc:
             raise InerterValueError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}.") from None
         try:
-            futs = {client.submit(run_chunk, spec, a, b, pure=False): (a, b) for a, b in todo}
+            info = client.scheduler_info().get("workers", {})
+            per = min((w.get("nthreads", 1) for w in info.values()), default=1)
+            futs = {client.submit(run_chunk, spec, a, b, threads=per, pure=False): (a, b)
+                    for a, b in todo}
             for fut in as_completed(futs):
                 save(futs[fut], fut.result())
                 done += 1

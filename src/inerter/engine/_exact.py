@@ -849,9 +849,11 @@ def _first_root(cf, K):
         plo = p
     if not found:
         return 2.0
-    th = lo + (hi - lo) * plo / (plo - phi_) if plo > phi_ else 0.5 * (lo + hi)
+    # a secant start, or the midpoint where the bracket's low end is itself a zero (an
+    # element that has just started to slip: w(0) = 0 exactly) -- Newton would sit there
+    th = lo + (hi - lo) * plo / (plo - phi_) if plo > 0.0 else 0.5 * (lo + hi)
     conv = False
-    for _ in range(40):
+    for _ in range(60):
         p = cf[K]
         dp = 0.0
         for k in range(K - 1, -1, -1):
@@ -861,10 +863,13 @@ def _first_root(cf, K):
             hi = th
         else:
             lo = th
+        if hi - lo <= 2.2e-16 * hi:
+            conv = True
+            break
         nt = th - p / dp if dp != 0.0 else 0.5 * (lo + hi)
-        if not (lo <= nt <= hi):
+        if not (lo < nt < hi):
             nt = 0.5 * (lo + hi)
-        if abs(nt - th) <= 4.4e-16 * abs(th) or hi - lo <= 2.2e-16 * hi:
+        if abs(nt - th) <= 4.4e-16 * abs(th):
             th = nt
             conv = True
             break
@@ -1751,7 +1756,10 @@ def sweep_batch(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, 
         if k > n_steps - 1:
             k = n_steps - 1
         i_win[r] = k
-    for b in prange(nblk):
+    for it in prange(nblk):
+        # blocks are sorted by window start (so by cost); take them from both ends
+        # alternately, so that each thread's share of a static schedule is a mix
+        b = it // 2 if it % 2 == 0 else nblk - 1 - it // 2
         r0 = b * LANES
         r1 = min(nb, r0 + LANES)
         _block(P2[r0:r1], IX2[r0:r1], ng, bounds2[r0:r1], uforce2[r0:r1], y02[r0:r1],
