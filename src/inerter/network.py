@@ -189,6 +189,12 @@ class Network:
         """An independent copy."""
         return copy.deepcopy(self)
 
+    def __getstate__(self):
+        # the compiled system cached by compile_network is rebuilt on demand, not copied
+        state = dict(self.__dict__)
+        state.pop("_compiled", None)
+        return state
+
     def add_node(self, name: str, mass: float = 0.0) -> None:
         """Add a node with a lumped ``mass`` [kg] (0 for a massless node)."""
         if name in self.nodes:
