@@ -281,33 +281,39 @@ def _initial_state(sys: CompiledSystem, x0, v0):
     return y
 
 
-def _exact_workspace(sys: CompiledSystem, h: float, n_lanes: int = 1):
-    """One-lane work arrays of the exact propagator, or a one-line error when the
-    network is outside it (sources other than constants and sines, kinematic friction)."""
+def _exact_unsupported(sys: CompiledSystem) -> str | None:
+    """Why the exact propagator cannot take ``sys`` (None when it can)."""
     from . import _exact as _ex
 
     kinds = set(sys.src_kind.tolist()) | set(sys.fsrc_kind.tolist())
     if not kinds <= set(_ex.supported_kinds()):
-        raise InerterValueError(
-            "method 'exact' needs every source to be a Constant, Sine or MultiSine; "
-            "use 'dop853' for ramps, recorded signals and roads."
-        )
+        return ("method 'exact' needs every source to be a Constant, Sine or MultiSine; "
+                "use 'dop853' for ramps, recorded signals and roads.")
     if np.any(sys.kinematic):
-        raise InerterValueError(
-            "method 'exact' does not take friction elements between prescribed nodes only; "
-            "use 'dop853'."
-        )
-    P2 = np.ascontiguousarray(np.tile(sys.kdata, (n_lanes, 1)))
-    IX2 = np.ascontiguousarray(np.tile(sys.kindex, (n_lanes, 1)))
-    MC2 = np.zeros((n_lanes, 2, 3 * len(sys.coords) + sys.n_groups + len(sys.actuators)))
-    return _ex.workspace(P2, IX2, sys.n_groups, float(h), MC2)
+        return ("method 'exact' does not take friction elements between prescribed nodes only; "
+                "use 'dop853'.")
+    return None
+
+
+def _check_exact(sys: CompiledSystem) -> None:
+    """The one-line error when ``sys`` is outside the exact propagator."""
+    why = _exact_unsupported(sys)
+    if why is not None:
+        raise InerterValueError(why)
+
+
+def _exact_workspace(sys: CompiledSystem, h: float):
+    """One-lane work arrays of the exact propagator (checked first)."""
+    from . import _exact as _ex
+
+    _check_exact(sys)
+    MC2 = np.zeros((1, 2, 3 * len(sys.coords) + sys.n_groups + len(sys.actuators)))
+    return _ex.workspace(sys.kdata[None, :].copy(), sys.kindex[None, :].copy(), sys.n_groups,
+                         float(h), MC2)
 
 
 def _exact_ok(sys: CompiledSystem) -> bool:
-    from . import _exact as _ex
-
-    kinds = set(sys.src_kind.tolist()) | set(sys.fsrc_kind.tolist())
-    return kinds <= set(_ex.supported_kinds()) and not np.any(sys.kinematic)
+    return _exact_unsupported(sys) is None
 
 
 def _resolve_method(method, sys: CompiledSystem) -> str:
@@ -651,7 +657,7 @@ def simulate_batch(
     n_out, h = _grid(duration, dt, substeps, t0)
     tab = _method(_resolve_method(method, ref))
     if tab is None:
-        _exact_workspace(ref, h)  # the one-line error when the network is outside it
+        _check_exact(ref)
         _same_sines(syss)
     nb = len(syss)
     nf = ref.n_free
@@ -753,13 +759,13 @@ def steady_cycle(
     if isinstance(system, (Network, CompiledSystem)):
         P2, IX2, bounds2, uforce2, MC2, ref = _varied(_as_system(system), vary or {}, force_at,
                                                       reference)
-        _exact_workspace(ref, h)
+        _check_exact(ref)
     else:
         if vary:
             raise InerterValueError("`vary` takes one network, not a sequence of them.")
         syss = _same_structure(system)
         ref = syss[0]
-        _exact_workspace(ref, h)
+        _check_exact(ref)
         _same_sines(syss)
         P2 = np.stack([s.kdata for s in syss])
         IX2 = np.stack([s.kindex for s in syss])
