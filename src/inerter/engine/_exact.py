@@ -470,14 +470,15 @@ def workspace(P2, IX2, ng, h, MC2):
             for p in range(npr):
                 for c in range(na):
                     WR[e, c] += MT[l, _k.I_GP, p, e] * VP[p, c]
-    return LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, np.float64(h), MC2.copy(), SCR
+    QP = np.zeros((nl, nmc, N_CH, na, na))  # the channels' powers as quadratic forms
+    return LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, np.float64(h), MC2.copy(), SCR, QP
 
 
 @njit
 def _slot(l, code, ws):
     """The cache slot of mode ``code`` in lane ``l``, built on first use.  Returns -1
     when the mode's sticking set is singular."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     nmc = LAY[L_NMC]
     s = code if nmc > 1 else 0
     if HAVE[l, s] == code:
@@ -573,6 +574,7 @@ def _slot(l, code, ws):
         for j in range(nu):
             PR[q, iU + j] += MC[q, 3 * nc + ng + j]
     _expm(A, na, h, PHI[l, s])
+    _power_forms(l, s, ws)
     HNODE[l, s] = 0
     HAVE[l, s] = code
     return s
@@ -589,14 +591,13 @@ def _sym_add(Q, a, b, w):
 
 
 @njit
-def _nodes(l, s, ws):
-    """The per-step quadratic forms of slot ``s`` (built on first use): channel ``q``'s
-    integral over a whole step from state ``z`` is ``z' W_q z``, with
-    ``W_q = h Σ_i w_i Φ(c_i h)' Q_q Φ(c_i h)`` (4-point Gauss-Legendre on the exact
-    flow) and ``Q_q`` the power of channel ``q`` as a quadratic form of the state."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
-    if HNODE[l, s] != 0:
-        return
+def _power_forms(l, s, ws):
+    """The power of every quadrature channel in slot ``s`` as a quadratic form of the
+    state, ``p_q = z' Q_q z``: damping, friction, actuators, input (the Runge-Kutta
+    kernel's power terms), then F^2, F a, a^2 of the probes.  The one definition of
+    those powers: whole steps integrate it through :func:`_nodes`, pieces of steps at
+    their Gauss-Legendre nodes (:func:`_powers`)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -609,7 +610,8 @@ def _nodes(l, s, ws):
     VP = SRC[l, npr:2 * npr]
     FS = SRC[l, 3 * npr:3 * npr + nfs]
     WR = SRC[l, 3 * npr + nfs:3 * npr + nfs + ng]
-    Q = np.zeros((N_CH, na, na))
+    Q = QP[l, s]
+    Q[:] = 0.0
     a = np.zeros(na)
     b = np.zeros(na)
     for i in range(nf):  # damping: v'Cff v + 2 v'Cfp vp + vp'Cpp vp
@@ -651,6 +653,19 @@ def _nodes(l, s, ws):
     _sym_add(Q[4], R[o], R[o], 1.0)
     _sym_add(Q[5], R[o], R[o + 1], 1.0)
     _sym_add(Q[6], R[o + 1], R[o + 1], 1.0)
+
+
+@njit
+def _nodes(l, s, ws):
+    """The per-step quadratic forms of slot ``s`` (built on first use): channel ``q``'s
+    integral over a whole step from state ``z`` is ``z' W_q z``, with
+    ``W_q = h Σ_i w_i Φ(c_i h)' Q_q Φ(c_i h)`` (4-point Gauss-Legendre on the exact
+    flow) and ``Q_q`` the power of channel ``q`` (:func:`_power_forms`)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    if HNODE[l, s] != 0:
+        return
+    na = LAY[L_NA]
+    Q = QP[l, s]
     QF = np.zeros((na, na))
     W = NODE[l, s]
     W[:] = 0.0
@@ -693,68 +708,21 @@ def _nodes(l, s, ws):
 # ---------------------------------------------------------------------------------
 # quantities on a state
 @njit
-def _powers(l, s, z, ws, out):
-    """Damping, friction, actuator and input power at the augmented state ``z`` in the
-    mode of slot ``s`` (the Runge-Kutta kernel's power terms)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
-    nf = LAY[L_NF]
-    npr = LAY[L_NP]
-    ng = LAY[L_NG]
-    nu = LAY[L_NU]
-    nfs = LAY[L_NFS]
+def _powers(l, s, z, ws, out, nq):
+    """The first ``nq`` channels' powers at the augmented state ``z`` in the mode of slot
+    ``s``: ``out[q] = z' Q_q z`` (:func:`_power_forms`; zero entries skipped)."""
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     na = LAY[L_NA]
-    iU = LAY[L_IU]
-    M = MT[l]
-    R = ROWS[l, s]
-    vp = SCR[l, 2]
-    for p in range(npr):
-        q = 0.0
-        for c in range(na):
-            q += SRC[l, npr + p, c] * z[c]
-        vp[p] = q
-    pd = 0.0
-    for i in range(nf):
-        vi = z[nf + i]
-        for j in range(nf):
-            pd += vi * M[_k.I_CFF, i, j] * z[nf + j]
-        for p in range(npr):
-            pd += 2.0 * vi * M[_k.I_CFP, i, p] * vp[p]
-    for p in range(npr):
-        for q in range(npr):
-            pd += vp[p] * M[_k.I_CPP, p, q] * vp[q]
-    pf = 0.0
-    o = 3 * npr + nfs
-    for e in range(ng):
-        ph = 0.0
-        w = 0.0
-        for c in range(na):
-            ph += R[nf + e, c] * z[c]
-            w += SRC[l, o + e, c] * z[c]
-        pf += ph * w
-    pu = 0.0
-    for j in range(nu):
-        w = 0.0
-        for i in range(nf):
-            w += M[_k.I_UF, i, j] * z[nf + i]
-        for p in range(npr):
-            w += M[_k.I_UP, p, j] * vp[p]
-        pu += z[iU + j] * w
-    pin = 0.0
-    for q in range(nfs):
-        fq = 0.0
-        for c in range(na):
-            fq += SRC[l, 3 * npr + q, c] * z[c]
-        for i in range(nf):
-            pin += M[_k.I_FSF, i, q] * fq * z[nf + i]
-    for p in range(npr):
-        fp = 0.0
-        for c in range(na):
-            fp += R[nf + ng + p, c] * z[c]
-        pin += fp * vp[p]
-    out[0] = pd
-    out[1] = pf
-    out[2] = pu
-    out[3] = pin
+    for q in range(nq):
+        tot = 0.0
+        for r in range(na):
+            zr = z[r]
+            if zr != 0.0:
+                acc = 0.0
+                for c in range(na):
+                    acc += QP[l, s, q, r, c] * z[c]
+                tot += zr * acc
+        out[q] = tot
 
 
 @njit
@@ -906,7 +874,7 @@ def _first_root(cf, K):
 def _resolve(l, z, modes, ws):
     """Settle the modes at ``z`` (projected onto the new sticking constraints).
     Returns (status, slot)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -1010,7 +978,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     """Advance ``z`` from ``t_a`` to ``t_b`` on the exact flow, locating events and
     resolving modes; quadratures into ``en`` (energies) / ``met`` (probe integrals) when
     asked.  Returns the slot of the final mode (-1 on failure, status in counters)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -1083,7 +1051,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                 _horner(T, K, GL_X[i] * th_end, na, zt)
                 wq = GL_W[i] * dur
                 if do_en:
-                    _powers(l, s, zt, ws, pw)
+                    _powers(l, s, zt, ws, pw, 4)
                     for q in range(4):
                         en[q] += wq * pw[q]
                 if do_met:
@@ -1112,26 +1080,18 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
 
 @njit
 def _probe_quad(l, s, z, ws, wq, pw, met):
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
-    nf = LAY[L_NF]
-    npr = LAY[L_NP]
-    ng = LAY[L_NG]
-    na = LAY[L_NA]
-    o = nf + ng + npr + 2 * ng
-    R = ROWS[l, s]
-    F = _dot(R[o], z, na)
-    a = _dot(R[o + 1], z, na)
-    _powers(l, s, z, ws, pw)
-    met[M_SQ] += wq * F * F
-    met[M_FA] += wq * F * a
-    met[M_AA] += wq * a * a
+    """One Gauss-Legendre node's share of the window integrals."""
+    _powers(l, s, z, ws, pw, N_CH)
+    met[M_SQ] += wq * pw[4]
+    met[M_FA] += wq * pw[5]
+    met[M_AA] += wq * pw[6]
     met[M_DISS] += wq * (pw[0] + pw[1])
     met[M_DUR] += wq
 
 
 @njit
 def _probe_peak(l, s, z, ws, met):
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP] + 2 * LAY[L_NG]
     F = abs(_dot(ROWS[l, s, o], z, LAY[L_NA]))
     if F > met[M_PEAK]:
@@ -1142,7 +1102,7 @@ def _probe_peak(l, s, z, ws, met):
 def _refine_peak(l, s, z0, ws, met):
     """Largest |F| of the probe on the exact flow over one step from ``z0`` in slot
     ``s`` (skipped when the step has an event: the event points are sampled anyway)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     na = LAY[L_NA]
     ng = LAY[L_NG]
     oev = LAY[L_NF] + ng + LAY[L_NP]
@@ -1203,7 +1163,7 @@ def _affine(l, s, z, ws, B, GC, WL, KQ, do_q):
     ``B``, of the event functions ``GC``, and the linear ``WL`` and constant ``KQ``
     parts of the channels' quadratic forms (when ``do_q``).  Returns the probe
     force's constant part."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     na = LAY[L_NA]
     nd = LAY[L_NDYN]
     ng = LAY[L_NG]
@@ -1248,7 +1208,7 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
     constant part of the state is folded in once per mode (:func:`_affine`) and the
     sine states turn by their 2x2 rotation.  Returns the final slot (-1 on failure,
     status in ``counters``)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     na = LAY[L_NA]
     nd = LAY[L_NDYN]
     nf = LAY[L_NF]
@@ -1350,7 +1310,7 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
 @njit
 def set_time(l, z, t, ws):
     """The sine states of ``z`` at time ``t`` (exact)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     iT = LAY[L_IT]
     for k in range(LAY[L_NT]):
         arg = TRG[l, k, 0] * t + TRG[l, k, 1]
@@ -1370,26 +1330,14 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out_x, out_
     LAY = ws[0]
     h = ws[10]
     nf = LAY[L_NF]
-    ng = LAY[L_NG]
     na = LAY[L_NA]
-    iF = LAY[L_IF]
-    iU = LAY[L_IU]
     l = 0
     z = np.zeros(na)
     zn = np.zeros(na)
-    for j in range(2 * nf):
-        z[j] = y[j]
-    z[LAY[L_IONE]] = 1.0
-    for e in range(ng):
-        z[iF + e] = bounds[e]
-    for j in range(LAY[L_NU]):
-        z[iU + j] = uforce[j]
-    tc = t_start + i0 * h
-    set_time(l, z, tc, ws)
+    _fill_state(l, z, y, bounds, uforce, t_start + i0 * h, ws)
     en = np.zeros(4)
     for q in range(4):
         en[q] = y[2 * nf + q]
-    met = np.zeros(N_MET)
     st, s = _resolve(l, z, mode, ws)
     if st != _k.STATUS_OK:
         counters[2] = st
@@ -1410,7 +1358,7 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out_x, out_
 
 @njit
 def _record_row(k, l, s, z, modes, en, ws, out_x, out_v, out_a, out_phi, out_mode, out_energy):
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     nf = LAY[L_NF]
     ng = LAY[L_NG]
     na = LAY[L_NA]
@@ -1429,19 +1377,26 @@ def _record_row(k, l, s, z, modes, en, ws, out_x, out_v, out_a, out_phi, out_mod
 # ---------------------------------------------------------------------------------
 # the batch kernel of sweeps: steady-state probe integrals, lanes side by side
 @njit
-def _lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
+def _fill_state(l, z, y, bounds, uforce, t, ws):
+    """The augmented state at time ``t`` from the engine's state ``y`` (x, v), the bounds
+    and the controlled forces."""
     LAY = ws[0]
-    nf = LAY[L_NF]
     for c in range(z.shape[0]):
         z[c] = 0.0
-    for j in range(2 * nf):
-        z[j] = y0[j]
+    for j in range(2 * LAY[L_NF]):
+        z[j] = y[j]
     z[LAY[L_IONE]] = 1.0
     for e in range(LAY[L_NG]):
         z[LAY[L_IF] + e] = bounds[e]
     for j in range(LAY[L_NU]):
         z[LAY[L_IU] + j] = uforce[j]
-    set_time(l, z, t0, ws)
+    set_time(l, z, t, ws)
+
+
+@njit
+def _lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
+    LAY = ws[0]
+    _fill_state(l, z, y0, bounds, uforce, t0, ws)
     # an element not yet given a mode slips in the direction of its relative velocity
     # (0: at rest, settled by the resolution), as simulate() starts its runs
     npr = LAY[L_NP]
@@ -1462,7 +1417,7 @@ def _load_lane(l, s, z, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl, 
     """Lane ``l``'s propagator, offsets, rotations, event rows, probe row and (``quad``)
     window quadratic forms of slot ``s`` into the lane-minor arrays of the vectorised
     loop: the scalar loop's very numbers."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR = ws
+    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
     nd = LAY[L_NDYN]
     nx = 2 * LAY[L_NF]
     iT = LAY[L_IT]
