@@ -42,17 +42,17 @@ _SNIPPET = (
 )
 
 
-def rig_network():
+def rig_network(amplitude=CASE["amplitude"], frequency=CASE["frequency"], bound=CASE["bound"]):
     from inerter import Network, Sine
 
     n = Network()
     n.add_node("x1")
     n.add_node("x2")
     n.add_inerter("b", "x1", "x2", CASE["inertance"])
-    n.add_friction("mr", "x1", "x2", CASE["bound"])
+    n.add_friction("mr", "x1", "x2", float(bound))
     n.add_spring("ks", "x2", "ground", CASE["stiffness"])
     n.add_damper("cs", "x2", "ground", CASE["damping"])
-    n.prescribe("x1", Sine(amplitude=CASE["amplitude"], frequency=CASE["frequency"]))
+    n.prescribe("x1", Sine(amplitude=float(amplitude), frequency=float(frequency)))
     return n
 
 
@@ -78,12 +78,11 @@ def best_of(fn, repeat):
     return best, res
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--no-compile", action="store_true", help="skip the compile-time subprocesses")
-    args = ap.parse_args(argv)
-
+def compare(repeat=5, smoothed=True):
+    """Rows ``(solver, seconds, error, events)``: inerter exact, inerter DOP853, scipy
+    with events (DOP853, LSODA, RK45 at rtol 1e-8 and 1e-10) and, with ``smoothed``,
+    tanh-smoothed LSODA; errors are the last cycle's largest force error over the
+    reference peak."""
     from inerter import simulate
 
     t_eval = np.round(np.arange(0, int(T_END * 1000) + 1) * 1e-3, 12)
@@ -98,10 +97,10 @@ def main(argv=None):
     net = rig_network()
     simulate(net, duration=T_END, method="exact")  # warm (compiled or loaded from cache)
     simulate(net, duration=T_END)
-    t_in, r = best_of(lambda: simulate(net, duration=T_END, method="exact"), args.repeat)
+    t_in, r = best_of(lambda: simulate(net, duration=T_END, method="exact"), repeat)
     rows.append(("inerter exact (matrix exponential, 1 ms, exact events)", t_in,
                  err(r.transmitted_force()), r.n_events))
-    t_rk, r_rk = best_of(lambda: simulate(net, duration=T_END), args.repeat)
+    t_rk, r_rk = best_of(lambda: simulate(net, duration=T_END), repeat)
     rows.append(("inerter DOP853 fixed 1 ms, exact events", t_rk, err(r_rk.transmitted_force()),
                  r_rk.n_events))
     for method in ("DOP853", "LSODA", "RK45"):
@@ -109,30 +108,44 @@ def main(argv=None):
             t_s, s = best_of(
                 lambda: ref_mod.solve_rig_scipy(**CASE, t_end=T_END, t_eval=t_eval, method=method,
                                                 rtol=rtol, atol=atol),
-                max(1, args.repeat // 2),
+                max(1, repeat // 2),
             )
             rows.append((f"scipy solve_ivp {method} + events, rtol {rtol:g}", t_s, err(s["force"]),
                          s["n_events"]))
-    for eps in (1e-3, 1e-5):
+    for eps in ((1e-3, 1e-5) if smoothed else ()):
         t_s, s = best_of(lambda: ref_mod.solve_rig_smoothed(**{k: v for k, v in CASE.items()},
                                                             t_end=T_END, t_eval=t_eval, eps=eps,
                                                             method="LSODA", rtol=1e-8,
                                                             atol=1e-11), 1)
         rows.append((f"scipy LSODA, tanh-smoothed friction eps {eps:g} m/s", t_s, err(s["force"]),
                      None))
+    return rows, peak, ref["n_events"], r.n_steps
 
+
+def best_scipy(rows):
+    """The fastest scipy-with-events row at <= 1e-6 (or inerter's own) error."""
     eligible = [r_ for r_ in rows[2:] if r_[2] <= max(1e-6, rows[0][2]) and "smoothed" not in r_[0]]
-    best_scipy = min(eligible, key=lambda r_: r_[1]) if eligible else None
+    return min(eligible, key=lambda r_: r_[1]) if eligible else None
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--no-compile", action="store_true", help="skip the compile-time subprocesses")
+    args = ap.parse_args(argv)
+    rows, peak, n_ref_events, n_steps = compare(args.repeat)
+    t_in = rows[0][1]
+    best = best_scipy(rows)
     print(f"10-s rig, 1 Hz, 20 mm, f + F_MR = {CASE['bound']:.0f} N; reference peak {peak:.3f} N, "
-          f"{ref['n_events']} events")
+          f"{n_ref_events} events")
     print(f"{'solver':58s} {'time ratio':>11s} {'rel. error':>11s} {'events':>7s}")
     for name, t, e, nev in rows:
         ratio = t / t_in
         print(f"{name:58s} {ratio:10.1f}x {e:11.2e} {('' if nev is None else nev):>7}")
-    if best_scipy:
-        print(f"\nspeed-up over the best scipy option at <= 1e-6 error ({best_scipy[0]}): "
-              f"{best_scipy[1] / t_in:.0f}x  (target >= 100x)")
-    print(f"inerter: {t_in * 1e3:.2f} ms per 10-s run on this machine; {r.n_steps} RK steps")
+    if best:
+        print(f"\nspeed-up over the best scipy option at <= 1e-6 error ({best[0]}): "
+              f"{best[1] / t_in:.0f}x  (target >= 100x)")
+    print(f"inerter: {t_in * 1e3:.2f} ms per 10-s run on this machine; {n_steps} steps")
     if not args.no_compile:
         cold, cached = compile_times()
         print(f"first call in a fresh process: {cold:.1f} s with an empty numba cache (compile), "

@@ -35,13 +35,11 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("scipy_reference", HERE / "scipy_reference.py")
-ref_mod = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(ref_mod)
-
-CASE = dict(amplitude=0.02, frequency=1.0, bound=1310.0, inertance=600.0, stiffness=5.5e6,
-            damping=7000.0)
-T_END = 10.0
+_spec = importlib.util.spec_from_file_location("bench_rig", HERE / "bench_rig.py")
+bench_rig = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(bench_rig)
+CASE, T_END, best_of, rig_network = (bench_rig.CASE, bench_rig.T_END, bench_rig.best_of,
+                                     bench_rig.rig_network)
 #: assumed peak of one core here: 2.1 GHz x 2 AVX-512 FMA units x 8 doubles
 PEAK_FMA_PER_S = 2.1e9 * 2 * 8
 #: multiply-adds of one vectorised rig step (4x4 propagator rows + offsets, the sine
@@ -56,60 +54,16 @@ def row(name, value, unit="", note=""):
     print(f"  {name:64s} {value:>12} {unit:10s} {note}", flush=True)
 
 
-def best_of(fn, repeat):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
-
-
-def rig_network(amplitude=CASE["amplitude"], frequency=CASE["frequency"], bound=CASE["bound"]):
-    from inerter import Network, Sine
-
-    n = Network()
-    n.add_node("x1")
-    n.add_node("x2")
-    n.add_inerter("b", "x1", "x2", CASE["inertance"])
-    n.add_friction("mr", "x1", "x2", float(bound))
-    n.add_spring("ks", "x2", "ground", CASE["stiffness"])
-    n.add_damper("cs", "x2", "ground", CASE["damping"])
-    n.prescribe("x1", Sine(amplitude=float(amplitude), frequency=float(frequency)))
-    return n
-
-
 # ---------------------------------------------------------------------------- single run
 def bench_single(repeat):
-    from inerter import simulate
-
     print("single 10-s rig run (1 Hz, 20 mm, 1310 N); time ratio = other / inerter exact")
-    t_eval = np.round(np.arange(0, int(T_END * 1000) + 1) * 1e-3, 12)
-    ref = ref_mod.solve_rig_scipy(**CASE, t_end=T_END, t_eval=t_eval, rtol=1e-13, atol=1e-16)
-    last = t_eval >= T_END - 1.0 / CASE["frequency"] - 1e-12
-    peak = np.max(np.abs(ref["force"][last]))
-
-    def err(force):
-        return float(np.max(np.abs(force[last] - ref["force"][last])) / peak)
-
-    net = rig_network()
-    simulate(net, duration=T_END, method="exact")
-    simulate(net, duration=T_END, method="dop853")
-    t_ex, r = best_of(lambda: simulate(net, duration=T_END, method="exact"), repeat)
-    row("inerter exact: time per run", f"{t_ex * 1e3:.2f}", "ms", f"error {err(r.transmitted_force()):.1e}")
-    t_rk, r2 = best_of(lambda: simulate(net, duration=T_END, method="dop853"), repeat)
-    row("inerter DOP853 1 ms / exact", f"{t_rk / t_ex:.1f}x", "", f"error {err(r2.transmitted_force()):.1e}")
-    best = None
-    for method in ("RK45", "DOP853", "LSODA"):
-        for rtol, atol in ((1e-8, 1e-11), (1e-10, 1e-13)):
-            t_s, s = best_of(lambda: ref_mod.solve_rig_scipy(
-                **CASE, t_end=T_END, t_eval=t_eval, method=method, rtol=rtol, atol=atol),
-                max(1, repeat // 2))
-            e = err(s["force"])
-            row(f"scipy solve_ivp {method} + events rtol {rtol:g} / exact", f"{t_s / t_ex:.0f}x",
-                "", f"error {e:.1e}")
-            if e <= 1e-6 and (best is None or t_s < best[1]):
-                best = (f"{method} rtol {rtol:g}", t_s)
+    found, _, _, _ = bench_rig.compare(repeat, smoothed=False)
+    (_, t_ex, e_ex, _), (_, t_rk, e_rk, _) = found[:2]
+    row("inerter exact: time per run", f"{t_ex * 1e3:.2f}", "ms", f"error {e_ex:.1e}")
+    row("inerter DOP853 1 ms / exact", f"{t_rk / t_ex:.1f}x", "", f"error {e_rk:.1e}")
+    for name, t_s, e, _ in found[2:]:
+        row(f"{name} / exact", f"{t_s / t_ex:.0f}x", "", f"error {e:.1e}")
+    best = bench_rig.best_scipy(found)
     row("SPEED-UP over the best scipy option at <= 1e-6 (target >= 100x)",
         f"{best[1] / t_ex:.0f}x", "", best[0])
     try:
