@@ -205,3 +205,49 @@ def test_reversal_followed_by_a_second_reversal_in_the_same_step(amp, freq, mr):
     np.testing.assert_array_equal(a.modes, b.modes)
     assert np.max(np.abs(a.transmitted_force() - b.transmitted_force())) <= 1e-8 * np.max(
         np.abs(b.transmitted_force()))
+
+
+def _first_negative_float(cf, x):
+    """``x`` is the smallest float with ``cf(x) < 0`` just after a root."""
+    poly = ex._poly
+    return poly(cf, len(cf) - 1, x) < 0.0 <= poly(cf, len(cf) - 1, np.nextafter(x, -1.0))
+
+
+@pytest.mark.parametrize("cf", [[0.5, -1.0], [0.25, -1.0], [0.375, -1.5, 0.5]])
+def test_root_finder_exact_zero_on_an_iterate(cf):
+    """A root that Newton hits exactly (p = 0 at a dyadic point) leaves the step nil at
+    the bracket's low end; the finder once read that as leaving the bracket and fell back
+    to bisection, ~60 evaluations per event instead of a handful."""
+    cf = np.array(cf)
+    x, n = ex._first_root(cf, len(cf) - 1)
+    assert _first_negative_float(cf, x)
+    assert n <= 6
+
+
+def test_root_finder_lands_on_the_first_root_in_few_steps():
+    """Random polynomials ``(r − θ)·q(θ)`` with ``q > 0`` on [0, 1] (one root, at ``r``)
+    and ``(r − θ)(s − θ)`` with ``s > 1`` (the kernel asks only where the value at 1 is
+    negative, and steps resolve the dynamics, so one root): the result is the first
+    float past ``r`` where the value is negative, found in a handful of evaluations."""
+    rng = np.random.default_rng(3)
+    P = np.polynomial.polynomial
+    worst = 0
+    for i in range(400):
+        r = rng.uniform(0.01, 0.99)
+        if i % 2:
+            q = np.concatenate([[1.0], rng.uniform(0.0, 3.0, rng.integers(0, 10))])
+            cf = P.polymul([r, -1.0], q)
+        else:
+            cf = P.polymul([r, -1.0], [rng.uniform(1.001, 3.0), -1.0])
+        cf = np.asarray(cf, dtype=float) * rng.uniform(1e-6, 1e6)
+        x, n = ex._first_root(cf, len(cf) - 1)
+        assert abs(x - r) <= 1e-12, (i, x, r)
+        slope = abs(P.polyval(r, P.polyder(cf)))
+        if slope * np.spacing(r) > 64 * np.finfo(float).eps * np.sum(np.abs(cf)):
+            # (where round-off of the value does not swamp the ulp: near a double root
+            # it does, and the kernel nudges the event time until the state shows it)
+            assert _first_negative_float(cf, x), i
+            worst = max(worst, n)
+        else:
+            assert n <= 40, i  # the float walk past the noise is bounded too
+    assert worst <= 12

@@ -798,7 +798,8 @@ def _first_root(cf, K):
     becomes negative: the smallest float found with a negative value just after the
     root (Newton from a bracket of an 8-point scan, safeguarded by bisection), or 2.0
     if the polynomial stays nonnegative on the scan (steps resolve the dynamics, so
-    the flow is smooth on this scale)."""
+    the flow is smooth on this scale).  Returns ``(θ, n)`` with ``n`` the number of
+    polynomial evaluations after the scan (the cost, a regression guard in the tests)."""
     n_scan = 8
     lo = 0.0
     hi = 0.0
@@ -816,12 +817,14 @@ def _first_root(cf, K):
         lo = th
         plo = p
     if not found:
-        return 2.0
+        return 2.0, 0
     # a secant start, or the midpoint where the bracket's low end is itself a zero (an
     # element that has just started to slip: w(0) = 0 exactly) -- Newton would sit there
     th = lo + (hi - lo) * plo / (plo - phi_) if plo > 0.0 else 0.5 * (lo + hi)
     conv = False
+    nit = 0
     for _ in range(60):
+        nit += 1
         p = cf[K]
         dp = 0.0
         for k in range(K - 1, -1, -1):
@@ -829,43 +832,59 @@ def _first_root(cf, K):
             p = p * th + cf[k]
         if p < 0.0:
             hi = th
+            phi_ = p
         else:
             lo = th
+            plo = p
         if hi - lo <= 2.2e-16 * hi:
             conv = True
             break
         nt = th - p / dp if dp != 0.0 else 0.5 * (lo + hi)
-        if not (lo < nt < hi):
-            nt = 0.5 * (lo + hi)
         if abs(nt - th) <= 4.4e-16 * abs(th):
+            # (before the bracket test: at p = 0 exactly the step is nil and th is the
+            # bracket's low end -- halving from there took one bit per iteration)
             th = nt
             conv = True
             break
+        if nt <= lo and plo == 0.0 and lo > 0.0:
+            # Newton points at the low end, an exact zero already evaluated: the root
+            th = lo
+            conv = True
+            break
+        if not (lo < nt < hi):
+            # Newton leaves the bracket (a curved p overshoots past a root next to the
+            # other end): the secant of the bracket, else its midpoint
+            nt = lo + (hi - lo) * plo / (plo - phi_) if plo > 0.0 else 0.5 * (lo + hi)
+            if not (lo < nt < hi):
+                nt = 0.5 * (lo + hi)
         th = nt
     if not conv:
         for _ in range(80):  # bisection to adjacent floats
             mid = 0.5 * (lo + hi)
             if mid <= lo or mid >= hi:
                 break
+            nit += 1
             if _poly(cf, K, mid) < 0.0:
                 hi = mid
             else:
                 lo = mid
-        return hi
+        return hi, nit
     # the first float past the root with a negative value
     x = th
     if _poly(cf, K, x) < 0.0:
         for _ in range(16):
             y = np.nextafter(x, -1.0)
+            nit += 1
             if y <= 0.0 or _poly(cf, K, y) >= 0.0:
                 break
             x = y
     else:
         for _ in range(16):
             x = np.nextafter(x, 2.0)
+            nit += 1
             if _poly(cf, K, x) < 0.0:
                 break
-    return x
+    return x, nit
 
 
 # ---------------------------------------------------------------------------------
@@ -1015,7 +1034,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                     acc += ROWS[l, s, ev0 + j, c] * T[k, c]
                 cf[k] = acc
             if _poly(cf, K, 1.0) < 0.0:
-                th = _first_root(cf, K)
+                th, _ = _first_root(cf, K)
                 if th < th_ev:
                     th_ev = th
                     jmin = j
