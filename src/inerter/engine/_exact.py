@@ -748,16 +748,13 @@ def _taylor(A, na, ndyn, z0, H, T):
     for k in range(1, KMAX + 1):
         ok = True
         fac = H / k
-        # rows side by side (each sum still over c in order)
+        # the constant part of z (1, bounds, forces) is in T[0] only
+        nc = na if k == 1 else ndyn
         for r in range(ndyn):
-            T[k, r] = 0.0
-        for c in range(na):
-            tc = T[k - 1, c]
-            if tc != 0.0:
-                for r in range(ndyn):
-                    T[k, r] += A[r, c] * tc
-        for r in range(ndyn):
-            t = T[k, r] * fac
+            acc = 0.0
+            for c in range(nc):
+                acc += A[r, c] * T[k - 1, c]
+            t = acc * fac
             T[k, r] = t
             at = abs(t)
             if at > 1e-17 * T[big, r]:
