@@ -47,6 +47,7 @@ KMAX = 40  # Taylor terms before the interval is halved
 N_GL = 4
 GL_X = np.array([0.06943184420297371, 0.33000947820757187, 0.6699905217924281,
                  0.9305681557970262])
+TAUS = np.append(GL_X, 1.0)  # the nodes, then the whole step
 GL_W = np.array([0.17392742256872692, 0.3260725774312731, 0.3260725774312731,
                  0.17392742256872692])
 # metrics accumulated over the window of sweep_batch
@@ -413,17 +414,6 @@ def _expm_many(Am, n, h, taus, out):
                 out[q, i, j] = d[i] * X[i, j] / d[j]
 
 
-@njit
-def _expm(Am, n, h, out):
-    """``expm(Am·h)`` (see :func:`_expm_many`)."""
-    taus = np.ones(1)
-    res = np.zeros((1, n, n))
-    _expm_many(Am, n, h, taus, res)
-    for i in range(n):
-        for j in range(n):
-            out[i, j] = res[0, i, j]
-
-
 # ---------------------------------------------------------------------------------
 # work arrays (leading dimension: lanes)
 @njit
@@ -471,14 +461,26 @@ def workspace(P2, IX2, ng, h, MC2):
                 for c in range(na):
                     WR[e, c] += MT[l, _k.I_GP, p, e] * VP[p, c]
     QP = np.zeros((nl, nmc, N_CH, na, na))  # the channels' powers as quadratic forms
-    return LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, np.float64(h), MC2.copy(), SCR, QP
+    FNODE = np.zeros((nl, nmc, N_GL, na, na))  # expm(A c_i h) at the Gauss-Legendre nodes
+    return (LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, np.float64(h), MC2.copy(), SCR,
+            QP, FNODE)
 
 
 @njit
 def _slot(l, code, ws):
     """The cache slot of mode ``code`` in lane ``l``, built on first use.  Returns -1
     when the mode's sticking set is singular."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    MT = ws[1]
+    TRG = ws[2]
+    SRC = ws[3]
+    HAVE = ws[4]
+    HNODE = ws[5]
+    AM = ws[6]
+    PHI = ws[7]
+    ROWS = ws[9]
+    h = ws[10]
+    MC2 = ws[11]
     nmc = LAY[L_NMC]
     s = code if nmc > 1 else 0
     if HAVE[l, s] == code:
@@ -573,31 +575,64 @@ def _slot(l, code, ws):
             PR[q, nf + j] += MC[q, nc + j]
         for j in range(nu):
             PR[q, iU + j] += MC[q, 3 * nc + ng + j]
-    _expm(A, na, h, PHI[l, s])
-    _power_forms(l, s, ws)
+    # the step's propagator and its Gauss-Legendre nodes' from one series
+    FN = np.zeros((N_GL + 1, na, na))
+    _expm_many(A, na, h, TAUS, FN)
+    PHI[l, s] = FN[N_GL]
+    ws[14][l, s] = FN[:N_GL]
+    _power_forms(l, s, ws, False)
     HNODE[l, s] = 0
     HAVE[l, s] = code
     return s
 
 
 @njit
-def _sym_add(Q, a, b, w):
-    """Q += w (a b' + b a') / 2."""
+def _pair(Q, a, b, w, W, FN, hw, u, v):
+    """Q += w (a b' + b a') / 2: a product of two linear functions of the state, part of
+    a channel's power.  With ``hw`` (> 0) also its whole-step integral
+    ``W += hw Σ_i g_i Φ_i' (w (a b' + b a') / 2) Φ_i`` over the Gauss-Legendre nodes
+    ``Φ_i = FN[i]`` (weights ``g_i``): ``u = Φ_i' a``, ``v = Φ_i' b``."""
     n = a.shape[0]
     for i in range(n):
         if a[i] != 0.0 or b[i] != 0.0:
             for j in range(n):
                 Q[i, j] += 0.5 * w * (a[i] * b[j] + b[i] * a[j])
+    if hw <= 0.0:
+        return
+    for g in range(N_GL):
+        F = FN[g]
+        for c in range(n):
+            u[c] = 0.0
+            v[c] = 0.0
+        for r in range(n):
+            ar = a[r]
+            br = b[r]
+            if ar != 0.0 or br != 0.0:
+                for c in range(n):
+                    u[c] += ar * F[r, c]
+                    v[c] += br * F[r, c]
+        cw = 0.5 * w * hw * GL_W[g]
+        for r in range(n):
+            ur = u[r]
+            vr = v[r]
+            if ur != 0.0 or vr != 0.0:
+                for c in range(n):
+                    W[r, c] += cw * (ur * v[c] + vr * u[c])
 
 
 @njit
-def _power_forms(l, s, ws):
+def _power_forms(l, s, ws, whole):
     """The power of every quadrature channel in slot ``s`` as a quadratic form of the
     state, ``p_q = z' Q_q z``: damping, friction, actuators, input (the Runge-Kutta
-    kernel's power terms), then F^2, F a, a^2 of the probes.  The one definition of
-    those powers: whole steps integrate it through :func:`_nodes`, pieces of steps at
-    their Gauss-Legendre nodes (:func:`_powers`)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    kernel's power terms), then F^2, F a, a^2 of the probes, each a sum of products of
+    two linear functions (:func:`_pair`).  The one definition of those powers: pieces
+    of steps evaluate them at their Gauss-Legendre nodes (:func:`_powers`), and with
+    ``whole`` their whole-step integrals ``W_q`` are built too (:func:`_nodes`)."""
+    LAY = ws[0]
+    MT = ws[1]
+    SRC = ws[3]
+    ROWS = ws[9]
+    QP = ws[13]
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -614,6 +649,13 @@ def _power_forms(l, s, ws):
     Q[:] = 0.0
     a = np.zeros(na)
     b = np.zeros(na)
+    u = np.zeros(na)
+    v = np.zeros(na)
+    W = ws[8][l, s]
+    FN = ws[14][l, s]
+    hw = ws[10] if whole else 0.0
+    if whole:
+        W[:] = 0.0
     for i in range(nf):  # damping: v'Cff v + 2 v'Cfp vp + vp'Cpp vp
         a[:] = 0.0
         b[:] = 0.0
@@ -623,15 +665,15 @@ def _power_forms(l, s, ws):
         for p in range(npr):
             for c in range(na):
                 b[c] += 2.0 * M[_k.I_CFP, i, p] * VP[p, c]
-        _sym_add(Q[0], a, b, 1.0)
+        _pair(Q[0], a, b, 1.0, W[0], FN, hw, u, v)
     for p in range(npr):
         b[:] = 0.0
         for q in range(npr):
             for c in range(na):
                 b[c] += M[_k.I_CPP, p, q] * VP[q, c]
-        _sym_add(Q[0], VP[p], b, 1.0)
+        _pair(Q[0], VP[p], b, 1.0, W[0], FN, hw, u, v)
     for e in range(ng):  # friction: phi w
-        _sym_add(Q[1], R[nf + e], WR[e], 1.0)
+        _pair(Q[1], R[nf + e], WR[e], 1.0, W[1], FN, hw, u, v)
     for j in range(nu):  # actuators: u (Uf'v + Up'vp)
         a[:] = 0.0
         b[:] = 0.0
@@ -641,18 +683,18 @@ def _power_forms(l, s, ws):
         for p in range(npr):
             for c in range(na):
                 b[c] += M[_k.I_UP, p, j] * VP[p, c]
-        _sym_add(Q[2], a, b, 1.0)
+        _pair(Q[2], a, b, 1.0, W[2], FN, hw, u, v)
     for q in range(nfs):  # input: applied forces and the reactions at the prescribed nodes
         b[:] = 0.0
         for i in range(nf):
             b[nf + i] = M[_k.I_FSF, i, q]
-        _sym_add(Q[3], FS[q], b, 1.0)
+        _pair(Q[3], FS[q], b, 1.0, W[3], FN, hw, u, v)
     for p in range(npr):
-        _sym_add(Q[3], R[nf + ng + p], VP[p], 1.0)
+        _pair(Q[3], R[nf + ng + p], VP[p], 1.0, W[3], FN, hw, u, v)
     o = nf + ng + npr + 2 * ng
-    _sym_add(Q[4], R[o], R[o], 1.0)
-    _sym_add(Q[5], R[o], R[o + 1], 1.0)
-    _sym_add(Q[6], R[o + 1], R[o + 1], 1.0)
+    _pair(Q[4], R[o], R[o], 1.0, W[4], FN, hw, u, v)
+    _pair(Q[5], R[o], R[o + 1], 1.0, W[5], FN, hw, u, v)
+    _pair(Q[6], R[o + 1], R[o + 1], 1.0, W[6], FN, hw, u, v)
 
 
 @njit
@@ -661,38 +703,14 @@ def _nodes(l, s, ws):
     integral over a whole step from state ``z`` is ``z' W_q z``, with
     ``W_q = h Σ_i w_i Φ(c_i h)' Q_q Φ(c_i h)`` (4-point Gauss-Legendre on the exact
     flow) and ``Q_q`` the power of channel ``q`` (:func:`_power_forms`)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    HNODE = ws[5]
+    NODE = ws[8]
     if HNODE[l, s] != 0:
         return
     na = LAY[L_NA]
-    Q = QP[l, s]
-    QF = np.zeros((na, na))
+    _power_forms(l, s, ws, True)
     W = NODE[l, s]
-    W[:] = 0.0
-    FN = np.zeros((N_GL, na, na))
-    _expm_many(AM[l, s], na, h, GL_X, FN)
-    FT = np.zeros((na, na))
-    P = np.zeros((na, na))
-    live = np.zeros(N_CH, dtype=np.bool_)
-    for q in range(N_CH):
-        for r in range(na):
-            for c in range(na):
-                if Q[q, r, c] != 0.0:
-                    live[q] = True
-    for i in range(N_GL):
-        Fi = FN[i]
-        wq = GL_W[i] * h
-        for r in range(na):
-            for c in range(na):
-                FT[r, c] = Fi[c, r]
-        for q in range(N_CH):
-            if not live[q]:
-                continue
-            _matmul_into(Q[q], Fi, na, QF, 1.0)
-            _matmul_into(FT, QF, na, P, 1.0)
-            for r in range(na):
-                for c in range(na):
-                    W[q, r, c] += wq * P[r, c]
     mask = 0
     for q in range(N_CH):
         nz = False
@@ -711,7 +729,8 @@ def _nodes(l, s, ws):
 def _powers(l, s, z, ws, out, nq):
     """The first ``nq`` channels' powers at the augmented state ``z`` in the mode of slot
     ``s``: ``out[q] = z' Q_q z`` (:func:`_power_forms`; zero entries skipped)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    QP = ws[13]
     na = LAY[L_NA]
     for q in range(nq):
         tot = 0.0
@@ -890,7 +909,10 @@ def _first_root(cf, K):
 def _resolve(l, z, modes, ws):
     """Settle the modes at ``z`` (projected onto the new sticking constraints).
     Returns (status, slot)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    MT = ws[1]
+    SRC = ws[3]
+    ROWS = ws[9]
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -994,7 +1016,10 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     """Advance ``z`` from ``t_a`` to ``t_b`` on the exact flow, locating events and
     resolving modes; quadratures into ``en`` (energies) / ``met`` (probe integrals) when
     asked.  Returns the slot of the final mode (-1 on failure, status in counters)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    AM = ws[6]
+    ROWS = ws[9]
+    SCR = ws[12]
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -1107,7 +1132,8 @@ def _probe_quad(l, s, z, ws, wq, pw, met):
 
 @njit
 def _probe_peak(l, s, z, ws, met):
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    ROWS = ws[9]
     o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP] + 2 * LAY[L_NG]
     F = abs(_dot(ROWS[l, s, o], z, LAY[L_NA]))
     if F > met[M_PEAK]:
@@ -1118,7 +1144,11 @@ def _probe_peak(l, s, z, ws, met):
 def _refine_peak(l, s, z0, ws, met):
     """Largest |F| of the probe on the exact flow over one step from ``z0`` in slot
     ``s`` (skipped when the step has an event: the event points are sampled anyway)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    AM = ws[6]
+    ROWS = ws[9]
+    h = ws[10]
+    SCR = ws[12]
     na = LAY[L_NA]
     ng = LAY[L_NG]
     oev = LAY[L_NF] + ng + LAY[L_NP]
@@ -1179,7 +1209,10 @@ def _affine(l, s, z, ws, B, GC, WL, KQ, do_q):
     ``B``, of the event functions ``GC``, and the linear ``WL`` and constant ``KQ``
     parts of the channels' quadratic forms (when ``do_q``).  Returns the probe
     force's constant part."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    PHI = ws[7]
+    NODE = ws[8]
+    ROWS = ws[9]
     na = LAY[L_NA]
     nd = LAY[L_NDYN]
     ng = LAY[L_NG]
@@ -1224,7 +1257,12 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
     constant part of the state is folded in once per mode (:func:`_affine`) and the
     sine states turn by their 2x2 rotation.  Returns the final slot (-1 on failure,
     status in ``counters``)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    HNODE = ws[5]
+    PHI = ws[7]
+    NODE = ws[8]
+    ROWS = ws[9]
+    h = ws[10]
     na = LAY[L_NA]
     nd = LAY[L_NDYN]
     nf = LAY[L_NF]
@@ -1326,7 +1364,8 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
 @njit
 def set_time(l, z, t, ws):
     """The sine states of ``z`` at time ``t`` (exact)."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    TRG = ws[2]
     iT = LAY[L_IT]
     for k in range(LAY[L_NT]):
         arg = TRG[l, k, 0] * t + TRG[l, k, 1]
@@ -1374,7 +1413,8 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out_x, out_
 
 @njit
 def _record_row(k, l, s, z, modes, en, ws, out_x, out_v, out_a, out_phi, out_mode, out_energy):
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    ROWS = ws[9]
     nf = LAY[L_NF]
     ng = LAY[L_NG]
     na = LAY[L_NA]
@@ -1428,19 +1468,62 @@ def _lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
     return s
 
 
+@njit(inline="always")
+def _lanes_rows(P, Z, B, out, nr, nl, w):
+    """``out[r, l] = Σ_{c<w} P[r, c, l] Z[c, l] + B[r, l]``, lanes innermost.  Called with
+    a literal width ``w`` (arrays zero-padded to it) the column loop unrolls and the
+    lane loop is vectorised; the sum runs over c in order, as in the scalar step."""
+    for r in range(nr):
+        for l in range(nl):
+            acc = 0.0
+            for c in range(w):
+                acc += P[r, c, l] * Z[c, l]
+            out[r, l] = acc + B[r, l]
+
+
+@njit(inline="always")
+def _lanes_min_rows(P, Z, B, out, nr, nl, w):
+    """``out[l] = min_r (Σ_{c<w} P[r, c, l] Z[c, l] + B[r, l])`` (see :func:`_lanes_rows`)."""
+    for l in range(nl):
+        out[l] = np.inf
+    for r in range(nr):
+        for l in range(nl):
+            acc = 0.0
+            for c in range(w):
+                acc += P[r, c, l] * Z[c, l]
+            out[l] = min(out[l], acc + B[r, l])
+
+
+@njit(inline="always")
+def _lanes_quad(WQ, WLQ, KQQ, Z, WIN, ACC, nl, w):
+    """``ACC[q, l] += WIN[l] (z' W_q z + WL_q z + K_q)`` for the four window channels."""
+    for q in range(4):
+        for l in range(nl):
+            tot = 0.0
+            for r in range(w):
+                acc = 0.0
+                for c in range(w):
+                    acc += WQ[q, r, c, l] * Z[c, l]
+                tot += Z[r, l] * (acc + WLQ[q, r, l])
+            ACC[q, l] += WIN[l] * (tot + KQQ[q, l])
+
+
 @njit
 def _load_lane(l, s, z, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl, WL, KQ, quad):
     """Lane ``l``'s propagator, offsets, rotations, event rows, probe row and (``quad``)
     window quadratic forms of slot ``s`` into the lane-minor arrays of the vectorised
     loop: the scalar loop's very numbers."""
-    LAY, MT, TRG, SRC, HAVE, HNODE, AM, PHI, NODE, ROWS, h, MC2, SCR, QP = ws
+    LAY = ws[0]
+    PHI = ws[7]
+    NODE = ws[8]
+    ROWS = ws[9]
     nd = LAY[L_NDYN]
     nx = 2 * LAY[L_NF]
     iT = LAY[L_IT]
     o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP]
     if quad:
         _nodes(l, s, ws)
-    PRC[l] = _affine(l, s, z, ws, B, GCl, WL, KQ, quad)
+    PRC[0, l] = _affine(l, s, z, ws, B, GCl, WL, KQ, quad)
     for r in range(nx):
         for c in range(nd):
             PS[r, c, l] = PHI[l, s, r, c]
@@ -1456,7 +1539,7 @@ def _load_lane(l, s, z, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl, 
             GS[j, c, l] = ROWS[l, s, o + j, c]
         GC[j, l] = GCl[j]
     for c in range(nd):
-        PRS[c, l] = ROWS[l, s, o + 2 * LAY[L_NG], c]
+        PRS[0, c, l] = ROWS[l, s, o + 2 * LAY[L_NG], c]
     if quad:
         # window channels: dissipation (damping + friction), F^2, F a, a^2
         W = NODE[l, s]
@@ -1493,28 +1576,30 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
     nt = LAY[L_NT]
     iT = LAY[L_IT]
     nev = 2 * LAY[L_NG]
-    Z = np.zeros((na, nl))
-    ZN = np.zeros((nd, nl))
+    # the step's rows are zero-padded to a width of 4 or 8 (a literal in the loops
+    # below, so they unroll and vectorise over the lanes); wider networks run at nd
+    ndp = 4 if nd <= 4 else (8 if nd <= 8 else nd)
+    Z = np.zeros((max(na, ndp), nl))
+    ZN = np.zeros((ndp, nl))
     ZP = np.zeros((nd, nl))
     ZPP = np.zeros((nd, nl))
     FC = np.zeros(nl)
     FP = np.zeros(nl)
     FPP = np.zeros(nl)
-    PS = np.zeros((nx, nd, nl))
+    PS = np.zeros((nx, ndp, nl))
     BS = np.zeros((nx, nl))
     RS = np.zeros((max(nt, 1), 4, nl))
-    GS = np.zeros((max(nev, 1), nd, nl))
+    GS = np.zeros((max(nev, 1), ndp, nl))
     GC = np.zeros((max(nev, 1), nl))
-    PRS = np.zeros((nd, nl))
-    PRC = np.zeros(nl)
-    WQ = np.zeros((4, nd, nd, nl))
-    WLQ = np.zeros((4, nd, nl))
+    PRS = np.zeros((1, ndp, nl))
+    PRC = np.zeros((1, nl))
+    FV = np.zeros((1, nl))
+    WQ = np.zeros((4, ndp, ndp, nl))
+    WLQ = np.zeros((4, ndp, nl))
     KQQ = np.zeros((4, nl))
-    YQ = np.zeros((4, nd, nl))
     ACC = np.zeros((5, nl))
     PEAK = np.zeros(nl)
     GM = np.zeros(nl)
-    GV = np.zeros(nl)
     WIN = np.zeros(nl)
     UP = np.zeros(nl, dtype=np.bool_)
     B = np.zeros(nd)
@@ -1551,14 +1636,12 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                         zl[c] = Z[c, l]
                     _load_lane(l, slots[l], zl, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ,
                                KQQ, B, GCl, WL, KQ, True)
-        for r in range(nx):
-            for l in range(nl):
-                ZN[r, l] = 0.0
-            for c in range(nd):
-                for l in range(nl):
-                    ZN[r, l] += PS[r, c, l] * Z[c, l]
-            for l in range(nl):
-                ZN[r, l] += BS[r, l]
+        if ndp == 4:
+            _lanes_rows(PS, Z, BS, ZN, nx, nl, 4)
+        elif ndp == 8:
+            _lanes_rows(PS, Z, BS, ZN, nx, nl, 8)
+        else:
+            _lanes_rows(PS, Z, BS, ZN, nx, nl, ndp)
         for k in range(nt):
             a = iT + 2 * k
             for l in range(nl):
@@ -1566,35 +1649,22 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                 ca = Z[a + 1, l]
                 ZN[a, l] = RS[k, 0, l] * sa + RS[k, 1, l] * ca
                 ZN[a + 1, l] = RS[k, 2, l] * sa + RS[k, 3, l] * ca
-        for l in range(nl):
-            GM[l] = np.inf
-        for j in range(nev):
-            for l in range(nl):
-                GV[l] = 0.0
-            for c in range(nd):
-                for l in range(nl):
-                    GV[l] += GS[j, c, l] * ZN[c, l]
-            for l in range(nl):
-                GM[l] = min(GM[l], GV[l] + GC[j, l])
+        if ndp == 4:
+            _lanes_min_rows(GS, ZN, GC, GM, nev, nl, 4)
+        elif ndp == 8:
+            _lanes_min_rows(GS, ZN, GC, GM, nev, nl, 8)
+        else:
+            _lanes_min_rows(GS, ZN, GC, GM, nev, nl, ndp)
         if inwin:
             # quadratures of the lanes inside their window on an event-free step
             for l in range(nl):
                 WIN[l] = 1.0 if (i > i_win[l] and GM[l] >= 0.0) else 0.0
-            for q in range(4):
-                for r in range(nd):
-                    for l in range(nl):
-                        YQ[q, r, l] = 0.0
-                for c in range(nd):
-                    for r in range(nd):
-                        for l in range(nl):
-                            YQ[q, r, l] += WQ[q, r, c, l] * Z[c, l]
-                for l in range(nl):
-                    GV[l] = 0.0
-                for r in range(nd):
-                    for l in range(nl):
-                        GV[l] += Z[r, l] * (YQ[q, r, l] + WLQ[q, r, l])
-                for l in range(nl):
-                    ACC[q, l] += WIN[l] * (GV[l] + KQQ[q, l])
+            if ndp == 4:
+                _lanes_quad(WQ, WLQ, KQQ, Z, WIN, ACC, nl, 4)
+            elif ndp == 8:
+                _lanes_quad(WQ, WLQ, KQQ, Z, WIN, ACC, nl, 8)
+            else:
+                _lanes_quad(WQ, WLQ, KQQ, Z, WIN, ACC, nl, ndp)
             for l in range(nl):
                 ACC[4, l] += WIN[l] * h
         nbad = 0
@@ -1636,13 +1706,14 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
             # largest so far, the true maximum is sought on the exact flow of the two
             # steps around that sample (ringing makes peaks of nearly equal height).  The
             # step holding the window start has its pieces searched in _interval.
+            if ndp == 4:
+                _lanes_rows(PRS, Z, PRC, FV, 1, nl, 4)
+            elif ndp == 8:
+                _lanes_rows(PRS, Z, PRC, FV, 1, nl, 8)
+            else:
+                _lanes_rows(PRS, Z, PRC, FV, 1, nl, ndp)
             for l in range(nl):
-                GV[l] = 0.0
-            for c in range(nd):
-                for l in range(nl):
-                    GV[l] += PRS[c, l] * Z[c, l]
-            for l in range(nl):
-                f = abs(GV[l] + PRC[l])
+                f = abs(FV[0, l])
                 FC[l] = f
                 UP[l] = (i - 2 >= i_win[l] and FP[l] >= FPP[l] and FP[l] > f
                          and FP[l] >= 0.998 * max(PEAK[l], met2[l, M_PEAK]))
