@@ -470,6 +470,22 @@ def workspace(P2, IX2, ng, h, MC2):
 def _slot(l, code, ws):
     """The cache slot of mode ``code`` in lane ``l``, built on first use.  Returns -1
     when the mode's sticking set is singular."""
+    s = _cached(l, code, ws[0], ws[4])
+    return s if s > -2 else _build_slot(l, code, code if ws[0][L_NMC] > 1 else 0, ws)
+
+
+@njit
+def _cached(l, code, LAY, HAVE):
+    """The slot of mode ``code`` in lane ``l`` if built (-1: singular), else -2.  Hot
+    paths test this before passing the workspace on: a tuple argument costs a
+    reference count per array (a third of the batch kernel's time, once)."""
+    s = code if LAY[L_NMC] > 1 else 0
+    return s if HAVE[l, s] == code else -2
+
+
+@njit
+def _build_slot(l, code, s, ws):
+    """Builds slot ``s`` of lane ``l`` for mode ``code`` (see :func:`_slot`)."""
     LAY = ws[0]
     MT = ws[1]
     TRG = ws[2]
@@ -482,9 +498,6 @@ def _slot(l, code, ws):
     h = ws[10]
     MC2 = ws[11]
     nmc = LAY[L_NMC]
-    s = code if nmc > 1 else 0
-    if HAVE[l, s] == code:
-        return s
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -726,12 +739,11 @@ def _nodes(l, s, ws):
 # ---------------------------------------------------------------------------------
 # quantities on a state
 @njit
-def _powers(l, s, z, ws, out, nq):
-    """The first ``nq`` channels' powers at the augmented state ``z`` in the mode of slot
-    ``s``: ``out[q] = z' Q_q z`` (:func:`_power_forms`; zero entries skipped)."""
-    LAY = ws[0]
-    QP = ws[13]
-    na = LAY[L_NA]
+def _powers(l, s, z, QP, na, out, nq):
+    """The first ``nq`` channels' powers at the augmented state ``z`` (length ``na``) in
+    the mode of slot ``s``: ``out[q] = z' Q_q z`` with ``Q_q = QP[l, s, q]``
+    (:func:`_power_forms`; zero entries skipped).  (Hot helpers take the arrays they
+    read, not the workspace: a tuple argument costs a reference count per member.)"""
     for q in range(nq):
         tot = 0.0
         for r in range(na):
@@ -912,6 +924,7 @@ def _resolve(l, z, modes, ws):
     LAY = ws[0]
     MT = ws[1]
     SRC = ws[3]
+    HAVE = ws[4]
     ROWS = ws[9]
     nf = LAY[L_NF]
     npr = LAY[L_NP]
@@ -934,7 +947,10 @@ def _resolve(l, z, modes, ws):
             Z[nZ] = e
             nZ += 1
     if nZ == 0:
-        s = _slot(l, mode_code(modes, ng), ws)
+        mc = mode_code(modes, ng)
+        s = _cached(l, mc, LAY, HAVE)
+        if s == -2:
+            s = _slot(l, mc, ws)
         return (_k.STATUS_OK if s >= 0 else _k.STATUS_LCP), s
     if nZ == 1:
         # one element: the projection without work arrays (bitwise small_inverse's)
@@ -974,7 +990,10 @@ def _resolve(l, z, modes, ws):
             c //= 3
             modes[Z[a]] = 0 if dgt == 0 else (1 if dgt == 1 else -1)
         # the candidate's rows (kept: a later event tries the same modes again)
-        sl = _slot(l, mode_code(modes, ng), ws)
+        mc = mode_code(modes, ng)
+        sl = _cached(l, mc, LAY, HAVE)
+        if sl == -2:
+            sl = _slot(l, mc, ws)
         if sl < 0:
             continue
         R = ROWS[l, sl]
@@ -1020,6 +1039,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     AM = ws[6]
     ROWS = ws[9]
     SCR = ws[12]
+    QP = ws[13]
     nf = LAY[L_NF]
     npr = LAY[L_NP]
     ng = LAY[L_NG]
@@ -1092,11 +1112,11 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                 _horner(T, K, GL_X[i] * th_end, na, zt)
                 wq = GL_W[i] * dur
                 if do_en:
-                    _powers(l, s, zt, ws, pw, 4)
+                    _powers(l, s, zt, QP, na, pw, 4)
                     for q in range(4):
                         en[q] += wq * pw[q]
                 if do_met:
-                    _probe_quad(l, s, zt, ws, wq, pw, met)
+                    _probe_quad(l, s, zt, QP, na, wq, pw, met)
         _horner(T, K, th_end, na, zt)
         for c in range(na):
             z[c] = zt[c]
@@ -1115,14 +1135,14 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
             if s < 0:
                 return -1
         if do_met:
-            _probe_peak(l, s, z, ws, met)
+            _probe_peak(l, s, z, ROWS, LAY, met)
     return s
 
 
 @njit
-def _probe_quad(l, s, z, ws, wq, pw, met):
+def _probe_quad(l, s, z, QP, na, wq, pw, met):
     """One Gauss-Legendre node's share of the window integrals."""
-    _powers(l, s, z, ws, pw, N_CH)
+    _powers(l, s, z, QP, na, pw, N_CH)
     met[M_SQ] += wq * pw[4]
     met[M_FA] += wq * pw[5]
     met[M_AA] += wq * pw[6]
@@ -1131,9 +1151,7 @@ def _probe_quad(l, s, z, ws, wq, pw, met):
 
 
 @njit
-def _probe_peak(l, s, z, ws, met):
-    LAY = ws[0]
-    ROWS = ws[9]
+def _probe_peak(l, s, z, ROWS, LAY, met):
     o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP] + 2 * LAY[L_NG]
     F = abs(_dot(ROWS[l, s, o], z, LAY[L_NA]))
     if F > met[M_PEAK]:
@@ -1141,14 +1159,9 @@ def _probe_peak(l, s, z, ws, met):
 
 
 @njit
-def _refine_peak(l, s, z0, ws, met):
+def _refine_peak(l, s, z0, LAY, AM, ROWS, h, SCR, met):
     """Largest |F| of the probe on the exact flow over one step from ``z0`` in slot
     ``s`` (skipped when the step has an event: the event points are sampled anyway)."""
-    LAY = ws[0]
-    AM = ws[6]
-    ROWS = ws[9]
-    h = ws[10]
-    SCR = ws[12]
     na = LAY[L_NA]
     ng = LAY[L_NG]
     oev = LAY[L_NF] + ng + LAY[L_NP]
@@ -1203,16 +1216,12 @@ def _poly_peak(cf, K, th_end, met):
 
 
 @njit
-def _affine(l, s, z, ws, B, GC, WL, KQ, do_q):
+def _affine(l, s, z, LAY, PHI, NODE, ROWS, B, GC, WL, KQ, do_q):
     """What the constant part of ``z`` (1, bounds, forces: fixed between events and
     segments) contributes to a step of slot ``s``: offsets of the propagated rows
     ``B``, of the event functions ``GC``, and the linear ``WL`` and constant ``KQ``
     parts of the channels' quadratic forms (when ``do_q``).  Returns the probe
     force's constant part."""
-    LAY = ws[0]
-    PHI = ws[7]
-    NODE = ws[8]
-    ROWS = ws[9]
     na = LAY[L_NA]
     nd = LAY[L_NDYN]
     ng = LAY[L_NG]
@@ -1285,7 +1294,7 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
     Fm = PHI[l, s]
     Rm = ROWS[l, s]
     Wm = NODE[l, s]
-    _affine(l, s, z, ws, B, GC, WL, KQ, quad)
+    _affine(l, s, z, ws[0], ws[7], ws[8], ws[9], B, GC, WL, KQ, quad)
     mask = HNODE[l, s] >> 1
     for q in range(4):
         act[q] = ((mask >> q) & 1) == 1
@@ -1350,7 +1359,7 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
             Fm = PHI[l, s]
             Rm = ROWS[l, s]
             Wm = NODE[l, s]
-            _affine(l, s, z, ws, B, GC, WL, KQ, quad)
+            _affine(l, s, z, ws[0], ws[7], ws[8], ws[9], B, GC, WL, KQ, quad)
             mask = HNODE[l, s] >> 1
             for q in range(4):
                 act[q] = ((mask >> q) & 1) == 1
@@ -1509,21 +1518,16 @@ def _lanes_quad(WQ, WLQ, KQQ, Z, WIN, ACC, nl, w):
 
 
 @njit
-def _load_lane(l, s, z, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl, WL, KQ, quad):
+def _load_lane(l, s, z, LAY, PHI, NODE, ROWS, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B,
+               GCl, WL, KQ, quad):
     """Lane ``l``'s propagator, offsets, rotations, event rows, probe row and (``quad``)
-    window quadratic forms of slot ``s`` into the lane-minor arrays of the vectorised
-    loop: the scalar loop's very numbers."""
-    LAY = ws[0]
-    PHI = ws[7]
-    NODE = ws[8]
-    ROWS = ws[9]
+    window quadratic forms of slot ``s`` (built: :func:`_nodes`) into the lane-minor
+    arrays of the vectorised loop: the scalar loop's very numbers."""
     nd = LAY[L_NDYN]
     nx = 2 * LAY[L_NF]
     iT = LAY[L_IT]
     o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP]
-    if quad:
-        _nodes(l, s, ws)
-    PRC[0, l] = _affine(l, s, z, ws, B, GCl, WL, KQ, quad)
+    PRC[0, l] = _affine(l, s, z, LAY, PHI, NODE, ROWS, B, GCl, WL, KQ, quad)
     for r in range(nx):
         for c in range(nd):
             PS[r, c, l] = PHI[l, s, r, c]
@@ -1570,6 +1574,12 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
     nl = P2.shape[0]
     ws = workspace(P2, IX2, ng, h, MC2)
     LAY = ws[0]
+    HNODE = ws[5]
+    AM = ws[6]
+    PHI = ws[7]
+    NODE = ws[8]
+    ROWS = ws[9]
+    SCR = ws[12]
     na = LAY[L_NA]
     nd = LAY[L_NDYN]
     nx = 2 * LAY[L_NF]
@@ -1624,8 +1634,10 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
         if s < 0:
             dead[l] = True
         else:
-            _load_lane(l, s, zl, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl, WL,
-                       KQ, i_first == 0)
+            if i_first == 0 and HNODE[l, s] == 0:
+                _nodes(l, s, ws)
+            _load_lane(l, s, zl, LAY, PHI, NODE, ROWS, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ,
+                       KQQ, B, GCl, WL, KQ, i_first == 0)
     for i in range(n_steps):
         inwin = i >= i_first
         if i == i_first and i > 0:
@@ -1634,8 +1646,10 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                 if not dead[l]:
                     for c in range(na):
                         zl[c] = Z[c, l]
-                    _load_lane(l, slots[l], zl, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ,
-                               KQQ, B, GCl, WL, KQ, True)
+                    if HNODE[l, slots[l]] == 0:
+                        _nodes(l, slots[l], ws)
+                    _load_lane(l, slots[l], zl, LAY, PHI, NODE, ROWS, PS, BS, RS, GS, GC, PRS,
+                               PRC, WQ, WLQ, KQQ, B, GCl, WL, KQ, True)
         if ndp == 4:
             _lanes_rows(PS, Z, BS, ZN, nx, nl, 4)
         elif ndp == 8:
@@ -1684,7 +1698,7 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                     s = _interval(l, zl, mode2[l], s, ta, t_win[l], ws, en, False, met, False,
                                   cnt)
                     if s >= 0:
-                        _probe_peak(l, s, zl, ws, met)
+                        _probe_peak(l, s, zl, ROWS, LAY, met)
                         s = _interval(l, zl, mode2[l], s, t_win[l], ta + h, ws, en, False, met,
                                       True, cnt)
                 else:
@@ -1696,8 +1710,10 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                 for c in range(nd):
                     ZN[c, l] = zl[c]
                 slots[l] = s
-                _load_lane(l, s, zl, ws, PS, BS, RS, GS, GC, PRS, PRC, WQ, WLQ, KQQ, B, GCl,
-                           WL, KQ, inwin)
+                if inwin and HNODE[l, s] == 0:
+                    _nodes(l, s, ws)
+                _load_lane(l, s, zl, LAY, PHI, NODE, ROWS, PS, BS, RS, GS, GC, PRS, PRC, WQ,
+                           WLQ, KQQ, B, GCl, WL, KQ, inwin)
         for c in range(nd):
             for l in range(nl):
                 Z[c, l] = ZN[c, l]
@@ -1725,10 +1741,10 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                         zl[c] = Z[c, l]
                     for c in range(nd):
                         zl[c] = ZPP[c, l]
-                    _refine_peak(l, sPP[l], zl, ws, met2[l])
+                    _refine_peak(l, sPP[l], zl, LAY, AM, ROWS, h, SCR, met2[l])
                     for c in range(nd):
                         zl[c] = ZP[c, l]
-                    _refine_peak(l, sP[l], zl, ws, met2[l])
+                    _refine_peak(l, sP[l], zl, LAY, AM, ROWS, h, SCR, met2[l])
                     counters2[l, 3] += 1
         if i + 1 >= i_first:
             for c in range(nd):
@@ -1761,7 +1777,7 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
         # the last step: its maximum has no later sample to show it
         for c in range(nd):
             zl[c] = ZPP[c, l]
-        _refine_peak(l, sPP[l], zl, ws, met)
+        _refine_peak(l, sPP[l], zl, LAY, AM, ROWS, h, SCR, met)
 
 
 @njit(parallel=True)
