@@ -14,7 +14,8 @@ Rows:
   user would write it), against the single-run compiled loop (one ``simulate`` per
   run) and against scipy with events per run (including this process's start: the
   interpreter, imports and loading the compiled kernels from numba's cache);
-* system-steps per second per core against this machine's assumed peak;
+* system-steps per second per core against this machine's assumed peak, overall and for
+  the step loop alone (event-free steps), and the cost of one event;
 * a sweep of 10^5 runs in process against a Dask LocalCluster, and Dask's per-task
   overhead;
 * compile time of the first call, with an empty numba cache and with it filled.
@@ -136,6 +137,28 @@ def bench_batch(n_batch, t_scipy_run, quick=False):
     peak_sps = PEAK_FMA_PER_S / FMA_PER_RIG_STEP
     row("  assumed peak (2.1 GHz x 16 DP FMA/cycle / 26 FMA per step)", f"{peak_sps:.2e}", "1/s",
         f"measured = {sps / peak_sps:.1%} of it (events, windows and set-up included)")
+    # the step loop alone: a device that never slips (one event, at the start), a 10 ms
+    # window; the difference of a 10-s and a 2-s batch is whole vectorised steps only
+    m = min(n_batch, 4000)
+
+    def stuck(t_end, window):
+        return steady_cycle(net, duration=t_end, window=window, reference="x1",
+                            vary={"x1.amplitude": amp[:m], "x1.frequency": freq[:m],
+                                  "mr.bound": np.full(m, 1e9)})
+
+    stuck(2.0, 0.01)
+    t_10 = best_of(lambda: stuck(T_END, 0.01), 3)[0]
+    t_2 = best_of(lambda: stuck(2.0, 0.01), 3)[0]
+    loop_sps = m * (T_END - 2.0) / 1e-3 / max(t_10 - t_2, 1e-9) / cores
+    row("  step loop alone (event-free whole steps), per core", f"{loop_sps:.2e}", "1/s",
+        f"target >= 3e8; {loop_sps / peak_sps:.1%} of the peak")
+    # what the events add: the random batch against the same runs stuck (same windows)
+    t_w = best_of(lambda: stuck(T_END, 1 / freq[:m]), 3)[0]
+    n_ev = out["n_events"].mean() - 1
+    row("  one event (located, resolved, lane reloaded), per core",
+        f"{(per - t_w / m) / max(n_ev, 1) * cores * 1e6:.2f}", "us",
+        f"(random - stuck batch) / {n_ev:.0f} events per run; "
+        f"events are {1 - t_w / m / per:.0%} of the batch time")
     row("10^6 runs of the 10-s rig (extrapolated from this batch)", f"{per * 1e6:.0f}", "s",
         "target < 120 s")
     # peaks against the exact single runs
