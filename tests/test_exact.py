@@ -251,3 +251,25 @@ def test_root_finder_lands_on_the_first_root_in_few_steps():
         else:
             assert n <= 40, i  # the float walk past the noise is bounded too
     assert worst <= 12
+
+
+def test_borrowed_views_read_and_write_their_owner():
+    """``borrow`` (the kernels' reference-free views) aliases the owner's data, shape and
+    strides, in compiled and plain code alike; the batch tests above check that the
+    kernels' results are unchanged by it."""
+    from inerter.engine._jit import borrow, njit
+
+    @njit(cache=False)
+    def twice_plus_index(a):
+        b = borrow(a)
+        for i in range(b.shape[0]):
+            for j in range(b.shape[1]):
+                b[i, j] = 2.0 * b[i, j] + i
+        c = borrow(a[:, 1:])
+        return c.sum(), c.shape[1], c.strides[0] == a.strides[0]
+
+    a = np.arange(12.0).reshape(4, 3)
+    want = 2.0 * a + np.arange(4)[:, None]
+    total, n, same = twice_plus_index(a)
+    np.testing.assert_array_equal(a, want)
+    assert (total, n, same) == (want[:, 1:].sum(), 2, True)

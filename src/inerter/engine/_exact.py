@@ -37,7 +37,7 @@ import math
 import numpy as np
 
 from . import _kernels as _k
-from ._jit import njit, prange
+from ._jit import borrow, njit, prange
 
 # layout vector LAY
 L_NF, L_NP, L_NG, L_NU, L_NFS, L_NT, L_NA, L_IT, L_IONE, L_IF, L_IU, L_NDYN, L_NMC = range(13)
@@ -416,6 +416,16 @@ def _expm_many(Am, n, h, taus, out):
 
 # ---------------------------------------------------------------------------------
 # work arrays (leading dimension: lanes)
+@njit
+def _borrowed(ws):
+    """The workspace as views that hold no reference (:func:`~._jit.borrow`); the caller
+    keeps ``ws`` alive.  The event path hands the workspace to its helpers, and numba
+    counts a tuple argument array by array: once a third of the batch kernel's time."""
+    return (borrow(ws[0]), borrow(ws[1]), borrow(ws[2]), borrow(ws[3]), borrow(ws[4]),
+            borrow(ws[5]), borrow(ws[6]), borrow(ws[7]), borrow(ws[8]), borrow(ws[9]), ws[10],
+            borrow(ws[11]), borrow(ws[12]), borrow(ws[13]), borrow(ws[14]))
+
+
 @njit
 def workspace(P2, IX2, ng, h, MC2):
     """Work arrays of ``P2.shape[0]`` lanes (one run each) of one network structure.
@@ -1391,6 +1401,7 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out_x, out_
     """As :func:`inerter.engine._kernels.run_segment` (same state ``y``, modes, outputs,
     probes and counters), on the exact propagator.  ``ws`` is a one-lane
     :func:`workspace`; the step is the workspace's."""
+    ws = _borrowed(ws)  # (the argument lives for the call)
     LAY = ws[0]
     h = ws[10]
     nf = LAY[L_NF]
@@ -1572,7 +1583,8 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
     window starts inside the step, is redone from its step start on the exact event
     path; so every lane follows its single run's arithmetic exactly."""
     nl = P2.shape[0]
-    ws = workspace(P2, IX2, ng, h, MC2)
+    own = workspace(P2, IX2, ng, h, MC2)
+    ws = _borrowed(own)  # (own stays in use to the end)
     LAY = ws[0]
     HNODE = ws[5]
     AM = ws[6]
@@ -1596,31 +1608,41 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
     FC = np.zeros(nl)
     FP = np.zeros(nl)
     FPP = np.zeros(nl)
-    PS = np.zeros((nx, ndp, nl))
-    BS = np.zeros((nx, nl))
-    RS = np.zeros((max(nt, 1), 4, nl))
-    GS = np.zeros((max(nev, 1), ndp, nl))
-    GC = np.zeros((max(nev, 1), nl))
-    PRS = np.zeros((1, ndp, nl))
-    PRC = np.zeros((1, nl))
+    # the arrays handed to helpers on the event path, as views that hold no reference
+    # (borrow); their owners, in keep, live to the end
+    keep = (np.zeros((nx, ndp, nl)), np.zeros((nx, nl)), np.zeros((max(nt, 1), 4, nl)),
+            np.zeros((max(nev, 1), ndp, nl)), np.zeros((max(nev, 1), nl)),
+            np.zeros((1, ndp, nl)), np.zeros((1, nl)), np.zeros((4, ndp, ndp, nl)),
+            np.zeros((4, ndp, nl)), np.zeros((4, nl)), np.zeros(nd), np.zeros(max(nev, 1)),
+            np.zeros((N_CH, nd)), np.zeros(N_CH), np.zeros(na), np.zeros(4))
+    PS = borrow(keep[0])  # propagator rows
+    BS = borrow(keep[1])  # their offsets
+    RS = borrow(keep[2])  # sine rotations
+    GS = borrow(keep[3])  # event rows
+    GC = borrow(keep[4])  # their offsets
+    PRS = borrow(keep[5])  # probe row
+    PRC = borrow(keep[6])  # its offset
+    WQ = borrow(keep[7])  # window channels' quadratic,
+    WLQ = borrow(keep[8])  # linear
+    KQQ = borrow(keep[9])  # and constant parts
+    B = borrow(keep[10])
+    GCl = borrow(keep[11])
+    WL = borrow(keep[12])
+    KQ = borrow(keep[13])
+    zl = borrow(keep[14])
+    en = borrow(keep[15])
+    met2 = borrow(met2)  # (arguments: alive for the call)
+    counters2 = borrow(counters2)
+    mode2 = borrow(mode2)
     FV = np.zeros((1, nl))
-    WQ = np.zeros((4, ndp, ndp, nl))
-    WLQ = np.zeros((4, ndp, nl))
-    KQQ = np.zeros((4, nl))
     ACC = np.zeros((5, nl))
     PEAK = np.zeros(nl)
     GM = np.zeros(nl)
     WIN = np.zeros(nl)
     UP = np.zeros(nl, dtype=np.bool_)
-    B = np.zeros(nd)
-    GCl = np.zeros(max(nev, 1))
-    WL = np.zeros((N_CH, nd))
-    KQ = np.zeros(N_CH)
     slots = np.zeros(nl, dtype=np.int64)
     sP = np.zeros(nl, dtype=np.int64)
     sPP = np.zeros(nl, dtype=np.int64)
-    zl = np.zeros(na)
-    en = np.zeros(4)
     dead = np.zeros(nl, dtype=np.bool_)
     i_first = n_steps
     for l in range(nl):
@@ -1778,6 +1800,8 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
         for c in range(nd):
             zl[c] = ZPP[c, l]
         _refine_peak(l, sPP[l], zl, LAY, AM, ROWS, h, SCR, met)
+    own[0][0] = LAY[0]  # (own and keep in use to here: the views are valid while they live)
+    keep[0][0, 0, 0] = PS[0, 0, 0]
 
 
 @njit(parallel=True)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["JIT_ENABLED", "njit", "prange"]
+__all__ = ["JIT_ENABLED", "borrow", "njit", "prange"]
 
 JIT_ENABLED = os.environ.get("INERTER_NO_JIT", "0") in ("", "0") and os.environ.get(
     "NUMBA_DISABLE_JIT", "0"
@@ -25,8 +25,35 @@ if JIT_ENABLED:
         kwargs.setdefault("cache", True)
         return _numba.njit(*args, **kwargs)
 
+    from numba.core import cgutils as _cgutils
+    from numba.core.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def borrow(typingctx, arr):
+        """A view of ``arr`` that holds no reference (its meminfo is null), so passing it
+        on costs no reference counting -- numba counts every array argument, and a
+        tuple argument member by member, with an atomic increment and decrement.  The
+        caller must keep ``arr`` itself alive (used) for as long as the view is."""
+        if not isinstance(arr, _numba.types.Array):
+            return None
+
+        def codegen(context, builder, sig, args):
+            src = context.make_array(arr)(context, builder, args[0])
+            dst = context.make_array(arr)(context, builder)
+            for name in ("nitems", "itemsize", "data", "shape", "strides"):
+                setattr(dst, name, getattr(src, name))
+            dst.meminfo = _cgutils.get_null_value(dst.meminfo.type)
+            dst.parent = _cgutils.get_null_value(dst.parent.type)
+            return dst._getvalue()
+
+        return arr(arr), codegen
+
 else:  # pragma: no cover - exercised in a subprocess test
     prange = range
+
+    def borrow(arr):
+        """Identity (plain Python counts references itself)."""
+        return arr
 
     def njit(*args, **kwargs):
         """Identity decorator: the kernels run as plain Python."""
