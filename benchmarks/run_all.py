@@ -137,20 +137,27 @@ def bench_batch(n_batch, t_scipy_run, quick=False):
     peak_sps = PEAK_FMA_PER_S / FMA_PER_RIG_STEP
     row("  assumed peak (2.1 GHz x 16 DP FMA/cycle / 26 FMA per step)", f"{peak_sps:.2e}", "1/s",
         f"measured = {sps / peak_sps:.1%} of it (events, windows and set-up included)")
-    # the step loop alone: a device that never slips (one event, at the start), a 10 ms
-    # window; the difference of a 10-s and a 2-s batch is whole vectorised steps only
-    m = min(n_batch, 4000)
+    # the step loop alone, on one thread: a device that never slips (one event, at the
+    # start), a 10 ms window; a 20-s batch minus a 2-s one is whole vectorised steps only
+    import numba
+
+    m = min(n_batch, 2000)
 
     def stuck(t_end, window):
         return steady_cycle(net, duration=t_end, window=window, reference="x1",
                             vary={"x1.amplitude": amp[:m], "x1.frequency": freq[:m],
                                   "mr.bound": np.full(m, 1e9)})
 
-    stuck(2.0, 0.01)
-    t_10 = best_of(lambda: stuck(T_END, 0.01), 3)[0]
-    t_2 = best_of(lambda: stuck(2.0, 0.01), 3)[0]
-    loop_sps = m * (T_END - 2.0) / 1e-3 / max(t_10 - t_2, 1e-9) / cores
-    row("  step loop alone (event-free whole steps), per core", f"{loop_sps:.2e}", "1/s",
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        stuck(2.0, 0.01)
+        t_2 = best_of(lambda: stuck(2.0, 0.01), 10)[0]
+        t_20 = best_of(lambda: stuck(20.0, 0.01), 5)[0]
+    finally:
+        numba.set_num_threads(threads)
+    loop_sps = m * 18.0 / 1e-3 / max(t_20 - t_2, 1e-9)
+    row("  step loop alone (event-free whole steps), one core", f"{loop_sps:.2e}", "1/s",
         f"target >= 3e8; {loop_sps / peak_sps:.1%} of the peak")
     # what the events add: the random batch against the same runs stuck (same windows)
     t_w = best_of(lambda: stuck(T_END, 1 / freq[:m]), 3)[0]
