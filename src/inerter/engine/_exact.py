@@ -29,6 +29,13 @@ Work arrays carry a leading *lane* dimension so that one set of functions serves
 single run (one lane) and the vectorised batch kernel (:func:`sweep_batch`), which steps
 ``LANES`` runs side by side, systems inside the time loop, branch-free, and hands the
 lanes whose step has an event to the scalar event path.
+
+Cost notes (measured; see ``benchmarks/run_all.py``): the vectorised rig step is ~3 ns
+per lane; an event, ~2-4 µs, is most of a random batch's time.  Numba counts every
+array argument (a tuple member by member) with atomic increments, so the event path's
+helpers take the arrays they read, and the batch and single-run drivers hand them
+views that hold no reference (:func:`_borrowed`, ``_jit.borrow``) while they keep the
+owners alive.
 """
 from __future__ import annotations
 
