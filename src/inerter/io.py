@@ -37,10 +37,45 @@ def atomic_path(path, suffix: str | None = None):
 
 
 def write_csv(frame, path, *, float_format: str = "%.9g") -> Path:
-    """Write a DataFrame as CSV (no index), atomically."""
+    """Write a DataFrame as CSV (no index), atomically.
+
+    The text is pandas' ``to_csv(index=False, float_format=...)`` (NaN as an empty
+    field); a frame of numbers only is formatted row by row with one ``%`` format,
+    about three times faster (a 10⁶-run sweep spends seconds here)."""
     with atomic_path(path) as tmp:
-        frame.to_csv(tmp, index=False, float_format=float_format)
+        if (isinstance(float_format, str) and frame.columns.nlevels == 1
+                and frame.columns.is_unique
+                and all(frame[c].dtype.kind in "fiu" for c in frame.columns)):
+            _numeric_csv(frame, tmp, float_format)
+        else:
+            frame.to_csv(tmp, index=False, float_format=float_format)
     return Path(path)
+
+
+_CSV_ROWS = 65536  # rows formatted at a time (bounded memory for any length)
+
+
+def _numeric_csv(frame, path, float_format):
+    """:func:`write_csv` for numeric columns: the header from pandas, then the rows."""
+    header = frame.head(0).to_csv(index=False)
+    nl = header[len(header.rstrip("\r\n")):] or "\n"
+    arrays = [frame[c].to_numpy() for c in frame.columns]
+    floats = [a.dtype.kind == "f" for a in arrays]
+    na = '""' if len(arrays) == 1 else ""  # (a lone empty field is quoted, as pandas does)
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        f.write(header)
+        for i in range(0, len(frame), _CSV_ROWS):
+            cols, fmts = [], []
+            for a, is_f in zip(arrays, floats):
+                part = a[i:i + _CSV_ROWS]
+                if is_f and _np.isnan(part).any():  # pandas writes NaN as an empty field
+                    cols.append([na if v != v else float_format % v for v in part.tolist()])
+                    fmts.append("%s")
+                else:
+                    cols.append(part.tolist())
+                    fmts.append(float_format if is_f else "%d")
+            fmt = ",".join(fmts) + nl
+            f.writelines([fmt % row for row in zip(*cols)])
 
 
 def write_text(text: str, path) -> Path:

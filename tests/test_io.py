@@ -1,0 +1,49 @@
+"""Files out: the fast numeric CSV writer writes pandas' very text."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import inerter.io as io
+
+
+def _frame(rng, n):
+    cols = {}
+    for j in range(int(rng.integers(1, 6))):
+        kind = int(rng.integers(0, 4))
+        if kind == 0:  # floats over many decades, with NaN, ±inf, -0 and whole numbers
+            v = rng.normal(0.0, 10.0 ** rng.uniform(-12, 12), n)
+            m = rng.uniform(size=n)
+            v[m < 0.1] = np.nan
+            v[(m >= 0.1) & (m < 0.15)] = np.inf
+            v[(m >= 0.15) & (m < 0.2)] = -np.inf
+            v[(m >= 0.2) & (m < 0.25)] = -0.0
+            v[(m >= 0.25) & (m < 0.3)] = np.round(v[(m >= 0.25) & (m < 0.3)])
+        elif kind == 1:
+            v = rng.integers(-10**12, 10**12, n)
+        elif kind == 2:
+            v = rng.integers(0, 100, n).astype(np.uint32)
+        else:
+            v = rng.normal(size=n).astype(np.float32)
+        cols[f"c{j}_N" if j else "a, quoted name"] = v
+    return pd.DataFrame(cols)
+
+
+@pytest.mark.parametrize("float_format", ["%.9g", "%.10g", "%.3e"])
+def test_numeric_csv_is_pandas_text(tmp_path, monkeypatch, float_format):
+    """Random numeric frames (several row chunks each): byte for byte what pandas
+    writes, NaN as an empty field (quoted when it is the only column)."""
+    monkeypatch.setattr(io, "_CSV_ROWS", 7)
+    rng = np.random.default_rng(1)
+    for i in range(60):
+        df = _frame(rng, int(rng.integers(0, 40)))
+        io.write_csv(df, tmp_path / "a.csv", float_format=float_format)
+        df.to_csv(tmp_path / "b.csv", index=False, float_format=float_format)
+        assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes(), i
+
+
+def test_other_columns_go_through_pandas(tmp_path):
+    df = pd.DataFrame({"ok": [True, False], "name": ["a", "b"], "x_m": [0.5, np.nan]})
+    io.write_csv(df, tmp_path / "a.csv")
+    assert (tmp_path / "a.csv").read_text() == df.to_csv(index=False, float_format="%.9g")
