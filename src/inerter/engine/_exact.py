@@ -822,11 +822,30 @@ def _taylor(A, na, ndyn, z0, H, T):
 
 @njit
 def _horner(T, K, theta, na, out):
+    """``out[c] = Σ_k T[k, c] θ^k`` (Horner in each component).  The components go
+    side by side, the terms outermost: the same operations per component as one Horner
+    chain after another, but independent, so they vectorise instead of waiting on each
+    other (the event path's hottest loop, in the event nudge, once)."""
     for c in range(na):
-        s = T[K, c]
-        for k in range(K - 1, -1, -1):
-            s = s * theta + T[k, c]
-        out[c] = s
+        out[c] = T[K, c]
+    for i in range(K):
+        k = K - 1 - i
+        for c in range(na):
+            out[c] = out[c] * theta + T[k, c]
+
+
+@njit
+def _coeffs(ROWS, l, s, j, T, K, na, cf):
+    """``cf[k] = Σ_c R[c] T[k, c]`` for k = 0..K with ``R = ROWS[l, s, j]``: the Taylor
+    coefficients of the linear function ``R·z`` on the flow.  Summed over c in order
+    (as :func:`_dot`), with the terms innermost so that the K + 1 sums are independent
+    (and no row view is made: a view costs a reference count)."""
+    for k in range(K + 1):
+        cf[k] = 0.0
+    for c in range(na):
+        rc = ROWS[l, s, j, c]
+        for k in range(K + 1):
+            cf[k] += rc * T[k, c]
 
 
 @njit
@@ -837,6 +856,25 @@ def _poly(cf, K, theta):
     return s
 
 
+@njit(inline="always")
+def _scan8(cf, K):
+    """``p(m/8)`` for m = 1..8: :func:`_poly` at the eight points of the root finder's
+    scan, bitwise, as eight independent Horner sums in one pass (they vectorise: the
+    scan costs about one evaluation instead of up to eight)."""
+    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = cf[K]
+    for k in range(K - 1, -1, -1):
+        c = cf[k]
+        a1 = a1 * 0.125 + c
+        a2 = a2 * 0.25 + c
+        a3 = a3 * 0.375 + c
+        a4 = a4 * 0.5 + c
+        a5 = a5 * 0.625 + c
+        a6 = a6 * 0.75 + c
+        a7 = a7 * 0.875 + c
+        a8 = a8 * 1.0 + c
+    return (a1, a2, a3, a4, a5, a6, a7, a8)
+
+
 @njit
 def _first_root(cf, K):
     """First θ in (0, 1] where the polynomial ``cf`` (nonnegative at 0 up to round-off)
@@ -845,6 +883,12 @@ def _first_root(cf, K):
     if the polynomial stays nonnegative on the scan (steps resolve the dynamics, so
     the flow is smooth on this scale).  Returns ``(θ, n)`` with ``n`` the number of
     polynomial evaluations after the scan (the cost, a regression guard in the tests)."""
+    return _root_in_scan(cf, K, _scan8(cf, K))
+
+
+@njit
+def _root_in_scan(cf, K, scan):
+    """:func:`_first_root` given the scan's values ``scan`` (:func:`_scan8`)."""
     n_scan = 8
     lo = 0.0
     hi = 0.0
@@ -853,7 +897,7 @@ def _first_root(cf, K):
     found = False
     for m in range(1, n_scan + 1):
         th = m / n_scan
-        p = _poly(cf, K, th)
+        p = scan[m - 1]
         if p < 0.0:
             hi = th
             phi_ = p
@@ -1087,13 +1131,10 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
         th_ev = 2.0
         jmin = 0
         for j in range(2 * ng):
-            for k in range(K + 1):
-                acc = 0.0
-                for c in range(na):
-                    acc += ROWS[l, s, ev0 + j, c] * T[k, c]
-                cf[k] = acc
-            if _poly(cf, K, 1.0) < 0.0:
-                th, _ = _first_root(cf, K)
+            _coeffs(ROWS, l, s, ev0 + j, T, K, na, cf)
+            scan = _scan8(cf, K)
+            if scan[7] < 0.0:  # p(1)
+                th, _ = _root_in_scan(cf, K, scan)
                 if th < th_ev:
                     th_ev = th
                     jmin = j
@@ -1102,13 +1143,10 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
             # not the polynomial): nudge forward until it does
             dth = 2.2e-16 * th_ev
             for _ in range(48):
+                _horner(T, K, th_ev, na, zt)
                 g = 0.0
                 for c in range(na):
-                    v = T[K, c]
-                    for k in range(K - 1, -1, -1):
-                        v = v * th_ev + T[k, c]
-                    zt[c] = v
-                    g += ROWS[l, s, ev0 + jmin, c] * v
+                    g += ROWS[l, s, ev0 + jmin, c] * zt[c]
                 if g < 0.0 or th_ev >= 1.0:
                     break
                 th_ev = min(1.0, th_ev + dth)
@@ -1118,11 +1156,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
         if do_met:
             # extrema of the probe force inside this piece
             opr = ev0 + 2 * ng
-            for k in range(K + 1):
-                acc = 0.0
-                for c in range(na):
-                    acc += ROWS[l, s, opr, c] * T[k, c]
-                cf[k] = acc
+            _coeffs(ROWS, l, s, opr, T, K, na, cf)
             _poly_peak(cf, K, th_end, met)
         if do_en or do_met:
             for i in range(N_GL):
@@ -1187,14 +1221,11 @@ def _refine_peak(l, s, z0, LAY, AM, ROWS, h, SCR, met):
     K = _taylor(AM[l, s], na, LAY[L_NDYN], z0, h, T)
     if K < 0:
         return
-    R = ROWS[l, s]
     for j in range(2 * ng):
-        for k in range(K + 1):
-            cf[k] = _dot(R[oev + j], T[k], na)
+        _coeffs(ROWS, l, s, oev + j, T, K, na, cf)
         if _poly(cf, K, 1.0) < 0.0:
             return
-    for k in range(K + 1):
-        cf[k] = _dot(R[oev + 2 * ng], T[k], na)
+    _coeffs(ROWS, l, s, oev + 2 * ng, T, K, na, cf)
     _poly_peak(cf, K, 1.0, met)
 
 
