@@ -51,7 +51,7 @@ L_NF, L_NP, L_NG, L_NU, L_NFS, L_NT, L_NA, L_IT, L_IONE, L_IF, L_IU, L_NDYN, L_N
 N_LAY = 13
 MAX_CACHED_GROUPS = 5  # 3^5 = 243 mode slots; more friction groups rebuild on each switch
 KMAX = 40  # Taylor terms before the interval is halved
-N_GL = 4
+N_GL = 4  # (four: _powers4 takes the node states four wide)
 GL_X = np.array([0.06943184420297371, 0.33000947820757187, 0.6699905217924281,
                  0.9305681557970262])
 TAUS = np.append(GL_X, 1.0)  # the nodes, then the whole step
@@ -62,6 +62,9 @@ M_PEAK, M_SQ, M_DISS, M_FA, M_AA, M_DUR = range(6)
 N_MET = 6
 # quadrature channels: the four energies, then F^2, F a, a^2 of the probes
 N_CH = 7
+# scratch rows (SCR[l]): state, powers (N_GL x N_CH), -, polynomial, -, -, the states at
+# the Gauss-Legendre nodes, then the Taylor terms (KMAX + 1, and the largest terms)
+S_Z, S_PW, S_CF, S_NODES, S_T = 0, 1, 3, 6, 6 + N_GL
 LANES = 32
 
 
@@ -461,8 +464,7 @@ def workspace(P2, IX2, ng, h, MC2):
     PHI = np.zeros((nl, nmc, na, na))
     NODE = np.zeros((nl, nmc, N_CH, na, na))  # per-step quadratic forms of the channels
     ROWS = np.zeros((nl, nmc, nf + ng + npr + 2 * ng + 2, na))  # acc, phi, fp, ev, probes
-    # scratch: node state, powers, vp, polynomial, two peak states, then the Taylor terms
-    SCR = np.zeros((nl, 6 + KMAX + 2, max(max(na, KMAX + 1), max(npr, 4))))
+    SCR = np.zeros((nl, S_T + KMAX + 2, max(max(na, KMAX + 1), max(npr, N_GL * N_CH))))
     for l in range(nl):
         _unpack(P2[l], IX2[l], MT[l])
         XP = SRC[l, 0:npr]
@@ -656,7 +658,7 @@ def _power_forms(l, s, ws, whole):
     state, ``p_q = z' Q_q z``: damping, friction, actuators, input (the Runge-Kutta
     kernel's power terms), then F^2, F a, a^2 of the probes, each a sum of products of
     two linear functions (:func:`_pair`).  The one definition of those powers: pieces
-    of steps evaluate them at their Gauss-Legendre nodes (:func:`_powers`), and with
+    of steps evaluate them at their Gauss-Legendre nodes (:func:`_powers4`), and with
     ``whole`` their whole-step integrals ``W_q`` are built too (:func:`_nodes`)."""
     LAY = ws[0]
     MT = ws[1]
@@ -756,21 +758,30 @@ def _nodes(l, s, ws):
 # ---------------------------------------------------------------------------------
 # quantities on a state
 @njit
-def _powers(l, s, z, QP, na, out, nq):
-    """The first ``nq`` channels' powers at the augmented state ``z`` (length ``na``) in
-    the mode of slot ``s``: ``out[q] = z' Q_q z`` with ``Q_q = QP[l, s, q]``
-    (:func:`_power_forms`; zero entries skipped).  (Hot helpers take the arrays they
+def _powers4(l, s, ZQ, QP, na, out, q0, q1):
+    """Channels ``q0 .. q1-1``: their powers at the four node states ``ZQ[i]`` (length
+    ``na``) in the mode of slot ``s``, ``out[i·N_CH + q] = z_i' Q_q z_i`` with
+    ``Q_q = QP[l, s, q]`` (:func:`_power_forms`).  The four states go side by side
+    (independent sums, each over r and c in order).  (Hot helpers take the arrays they
     read, not the workspace: a tuple argument costs a reference count per member.)"""
-    for q in range(nq):
-        tot = 0.0
+    for q in range(q0, q1):
+        t0 = t1 = t2 = t3 = 0.0
         for r in range(na):
-            zr = z[r]
-            if zr != 0.0:
-                acc = 0.0
-                for c in range(na):
-                    acc += QP[l, s, q, r, c] * z[c]
-                tot += zr * acc
-        out[q] = tot
+            a0 = a1 = a2 = a3 = 0.0
+            for c in range(na):
+                w = QP[l, s, q, r, c]
+                a0 += w * ZQ[0, c]
+                a1 += w * ZQ[1, c]
+                a2 += w * ZQ[2, c]
+                a3 += w * ZQ[3, c]
+            t0 += ZQ[0, r] * a0
+            t1 += ZQ[1, r] * a1
+            t2 += ZQ[2, r] * a2
+            t3 += ZQ[3, r] * a3
+        out[q] = t0
+        out[N_CH + q] = t1
+        out[2 * N_CH + q] = t2
+        out[3 * N_CH + q] = t3
 
 
 @njit
@@ -1109,10 +1120,11 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     ev0 = nf + ng + npr
     nev = 0
     t = t_a
-    zt = SCR[l, 0]
-    pw = SCR[l, 1]
-    cf = SCR[l, 3]
-    T = SCR[l, 6:]
+    zt = SCR[l, S_Z]
+    pw = SCR[l, S_PW]
+    cf = SCR[l, S_CF]
+    ZQ = SCR[l, S_NODES:S_T]
+    T = SCR[l, S_T:]
     while t < t_b:
         H = t_b - t
         whole = True
@@ -1159,15 +1171,26 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
             _coeffs(ROWS, l, s, opr, T, K, na, cf)
             _poly_peak(cf, K, th_end, met)
         if do_en or do_met:
+            # the states at the nodes, then their powers side by side
             for i in range(N_GL):
-                _horner(T, K, GL_X[i] * th_end, na, zt)
+                _horner(T, K, GL_X[i] * th_end, na, ZQ[i])
+            if do_en:
+                _powers4(l, s, ZQ, QP, na, pw, 0, 4)
+            if do_met:
+                _powers4(l, s, ZQ, QP, na, pw, 0, 2)  # (no actuator or input work)
+                _powers4(l, s, ZQ, QP, na, pw, 4, N_CH)
+            for i in range(N_GL):
                 wq = GL_W[i] * dur
+                o = i * N_CH
                 if do_en:
-                    _powers(l, s, zt, QP, na, pw, 4)
                     for q in range(4):
-                        en[q] += wq * pw[q]
+                        en[q] += wq * pw[o + q]
                 if do_met:
-                    _probe_quad(l, s, zt, QP, na, wq, pw, met)
+                    met[M_SQ] += wq * pw[o + 4]
+                    met[M_FA] += wq * pw[o + 5]
+                    met[M_AA] += wq * pw[o + 6]
+                    met[M_DISS] += wq * (pw[o] + pw[o + 1])
+                    met[M_DUR] += wq
         _horner(T, K, th_end, na, zt)
         for c in range(na):
             z[c] = zt[c]
@@ -1191,17 +1214,6 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
 
 
 @njit
-def _probe_quad(l, s, z, QP, na, wq, pw, met):
-    """One Gauss-Legendre node's share of the window integrals."""
-    _powers(l, s, z, QP, na, pw, N_CH)
-    met[M_SQ] += wq * pw[4]
-    met[M_FA] += wq * pw[5]
-    met[M_AA] += wq * pw[6]
-    met[M_DISS] += wq * (pw[0] + pw[1])
-    met[M_DUR] += wq
-
-
-@njit
 def _probe_peak(l, s, z, ROWS, LAY, met):
     o = LAY[L_NF] + LAY[L_NG] + LAY[L_NP] + 2 * LAY[L_NG]
     F = abs(_dot(ROWS[l, s, o], z, LAY[L_NA]))
@@ -1216,8 +1228,8 @@ def _refine_peak(l, s, z0, LAY, AM, ROWS, h, SCR, met):
     na = LAY[L_NA]
     ng = LAY[L_NG]
     oev = LAY[L_NF] + ng + LAY[L_NP]
-    T = SCR[l, 6:]
-    cf = SCR[l, 3]
+    T = SCR[l, S_T:]
+    cf = SCR[l, S_CF]
     K = _taylor(AM[l, s], na, LAY[L_NDYN], z0, h, T)
     if K < 0:
         return
@@ -1232,15 +1244,15 @@ def _refine_peak(l, s, z0, LAY, AM, ROWS, h, SCR, met):
 @njit
 def _poly_peak(cf, K, th_end, met):
     """Largest |p(θ)| at the zeros of p' in [0, th_end] into ``met[M_PEAK]`` (a scan
-    for sign changes of p', then Newton)."""
+    for sign changes of p' at nine points, evaluated in one pass, then Newton)."""
     n_scan = 8
-    dprev = 0.0
-    for m in range(n_scan + 1):
+    d0 = cf[1] if K >= 1 else 0.0  # p'(0)
+    ds = _dscan8(cf, K, th_end)
+    dprev = d0
+    for m in range(1, n_scan + 1):
         th = th_end * m / n_scan
-        d = 0.0
-        for k in range(K, 0, -1):
-            d = d * th + k * cf[k]
-        if m > 0 and (d == 0.0 or (d > 0.0) != (dprev > 0.0)):
+        d = ds[m - 1]
+        if d == 0.0 or (d > 0.0) != (dprev > 0.0):
             x = th - 0.5 * th_end / n_scan
             for _ in range(30):
                 d1 = 0.0
@@ -1261,6 +1273,32 @@ def _poly_peak(cf, K, th_end, met):
                 if v > met[M_PEAK]:
                     met[M_PEAK] = v
         dprev = d
+
+
+@njit(inline="always")
+def _dscan8(cf, K, th_end):
+    """``p'(th_end·m/8)`` for m = 1..8, as :func:`_poly_peak`'s scalar loop evaluated
+    them (Horner from the top term), eight independent sums in one pass."""
+    t1 = th_end * 1 / 8
+    t2 = th_end * 2 / 8
+    t3 = th_end * 3 / 8
+    t4 = th_end * 4 / 8
+    t5 = th_end * 5 / 8
+    t6 = th_end * 6 / 8
+    t7 = th_end * 7 / 8
+    t8 = th_end * 8 / 8
+    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
+    for k in range(K, 0, -1):
+        c = k * cf[k]
+        a1 = a1 * t1 + c
+        a2 = a2 * t2 + c
+        a3 = a3 * t3 + c
+        a4 = a4 * t4 + c
+        a5 = a5 * t5 + c
+        a6 = a6 * t6 + c
+        a7 = a7 * t7 + c
+        a8 = a8 * t8 + c
+    return (a1, a2, a3, a4, a5, a6, a7, a8)
 
 
 @njit
