@@ -62,7 +62,7 @@ M_PEAK, M_SQ, M_DISS, M_FA, M_AA, M_DUR = range(6)
 N_MET = 6
 # quadrature channels: the four energies, then F^2, F a, a^2 of the probes
 N_CH = 7
-# scratch rows (SCR[l]): state, powers (N_GL x N_CH), -, polynomial, -, -, the states at
+# scratch rows (SCR[0], one for all lanes): state, powers (N_GL x N_CH), -, polynomial, -, -, the states at
 # the Gauss-Legendre nodes, then the Taylor terms (KMAX + 1, and the largest terms)
 S_Z, S_PW, S_CF, S_NODES, S_T = 0, 1, 3, 6, 6 + N_GL
 LANES = 32
@@ -464,7 +464,9 @@ def workspace(P2, IX2, ng, h, MC2):
     PHI = np.zeros((nl, nmc, na, na))
     NODE = np.zeros((nl, nmc, N_CH, na, na))  # per-step quadratic forms of the channels
     ROWS = np.zeros((nl, nmc, nf + ng + npr + 2 * ng + 2, na))  # acc, phi, fp, ev, probes
-    SCR = np.zeros((nl, S_T + KMAX + 2, max(max(na, KMAX + 1), max(npr, N_GL * N_CH))))
+    # one scratch for every lane: the event path takes one lane at a time, and the
+    # block's lanes sharing it keep it in cache (one per lane was 16 KB a lane, cold)
+    SCR = np.zeros((1, S_T + KMAX + 2, max(max(na, KMAX + 1), max(npr, N_GL * N_CH))))
     for l in range(nl):
         _unpack(P2[l], IX2[l], MT[l])
         XP = SRC[l, 0:npr]
@@ -1120,11 +1122,11 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     ev0 = nf + ng + npr
     nev = 0
     t = t_a
-    zt = SCR[l, S_Z]
-    pw = SCR[l, S_PW]
-    cf = SCR[l, S_CF]
-    ZQ = SCR[l, S_NODES:S_T]
-    T = SCR[l, S_T:]
+    zt = SCR[0, S_Z]
+    pw = SCR[0, S_PW]
+    cf = SCR[0, S_CF]
+    ZQ = SCR[0, S_NODES:S_T]
+    T = SCR[0, S_T:]
     while t < t_b:
         H = t_b - t
         whole = True
@@ -1228,8 +1230,8 @@ def _refine_peak(l, s, z0, LAY, AM, ROWS, h, SCR, met):
     na = LAY[L_NA]
     ng = LAY[L_NG]
     oev = LAY[L_NF] + ng + LAY[L_NP]
-    T = SCR[l, S_T:]
-    cf = SCR[l, S_CF]
+    T = SCR[0, S_T:]
+    cf = SCR[0, S_CF]
     K = _taylor(AM[l, s], na, LAY[L_NDYN], z0, h, T)
     if K < 0:
         return
