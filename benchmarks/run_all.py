@@ -15,7 +15,8 @@ Rows:
   run) and against scipy with events per run (including this process's start: the
   interpreter, imports and loading the compiled kernels from numba's cache);
 * system-steps per second per core against this machine's assumed peak, overall and for
-  the step loop alone (event-free steps), and the cost of one event;
+  the step loop alone (event-free steps), and the cost of one event, in the batch and on
+  the event path by itself (``bench_events.py``: warm and cold cache);
 * a sweep of 10^5 runs in process against a Dask LocalCluster, and Dask's per-task
   overhead;
 * compile time of the first call, with an empty numba cache and with it filled.
@@ -41,6 +42,9 @@ bench_rig = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(bench_rig)
 CASE, T_END, best_of, rig_network = (bench_rig.CASE, bench_rig.T_END, bench_rig.best_of,
                                      bench_rig.rig_network)
+_spec = importlib.util.spec_from_file_location("bench_events", HERE / "bench_events.py")
+bench_events = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(bench_events)
 #: assumed peak of one core here: 2.1 GHz x 2 AVX-512 FMA units x 8 doubles
 PEAK_FMA_PER_S = 2.1e9 * 2 * 8
 #: multiply-adds of one vectorised rig step (4x4 propagator rows + offsets, the sine
@@ -166,6 +170,12 @@ def bench_batch(n_batch, t_scipy_run, quick=False):
         f"{(per - t_w / m) / max(n_ev, 1) * cores * 1e6:.2f}", "us",
         f"(random - stuck batch) / {n_ev:.0f} events per run; "
         f"events are {1 - t_w / m / per:.0%} of the batch time")
+    # the event path by itself (bench_events.py): the same steps redone, warm and cold
+    costs = bench_events.event_path_costs()
+    n_ev_steps = costs.pop("n_event_steps")
+    for k, v in costs.items():
+        row(f"  exact path, {k}", f"{v / 1e3:.2f}", "us", f"{n_ev_steps} event steps of the rig case"
+            if k == "event step" else "")
     row("10^6 runs of the 10-s rig (extrapolated from this batch)", f"{per * 1e6:.0f}", "s",
         "target < 120 s")
     # peaks against the exact single runs
