@@ -4,9 +4,9 @@ The batch's "one event" figure (``run_all.py``) is a difference of two noisy bat
 timings.  This measures the event path directly: the steps of the 10-s rig case (1 Hz,
 20 mm, 1310 N) are taken once to collect the states at their starts, then the steps with
 an event, and some without, are redone many times by ``_interval`` (the path a lane
-takes when its step has an event), with the data in cache ("warm") and after 256 KB of
-other memory has been read ("cold": what the batch sees, whose lanes' work arrays are
-last used one event earlier).  Times per step, in ns; best of 15.
+takes when its step has an event).  Times per step, in ns; best of 15.  (The data is in
+cache here.  Reading 256 KB of other memory before each step, as the batch's other lanes
+do, added little beyond the noise of such a measurement, so it is not a row.)
 
 Usage: ``python benchmarks/bench_events.py``
 """
@@ -53,7 +53,7 @@ def _driver():
     from inerter.engine import _exact as ex
 
     @njit
-    def drive(own, Z, M, S, T, h, reps, do_met, junk, call):
+    def drive(own, Z, M, S, T, h, reps, do_met, call):
         ws = ex._borrowed(own)  # (as the batch hands it out)
         z = np.empty(Z.shape[1])
         modes = np.empty(M.shape[1], dtype=np.int64)
@@ -67,8 +67,6 @@ def _driver():
                     z[c] = Z[j, c]
                 for c in range(M.shape[1]):
                     modes[c] = M[j, c]
-                for i in range(0, junk.shape[0], 8):
-                    junk[i] += 1.0
                 if call:
                     acc += ex._interval(0, z, modes, S[j], T[j], T[j] + h, ws, en, False, met,
                                         do_met, counters)
@@ -79,32 +77,30 @@ def _driver():
 
 
 def event_path_costs(h=1e-3):
-    """{name: ns per step} for event-free steps, event steps, in-window event steps
-    (window integrals and peaks too), warm, and event steps cold."""
+    """{name: ns per step} for event-free steps, event steps and in-window event steps
+    (window integrals and peaks too), and the number of event steps."""
     ws, steps = _collect(h=h)
     drive = _driver()
 
-    def per_step(key, reps, do_met, cold):
+    def per_step(key, reps, do_met):
         Z, M, S, T = steps[key]
         if not key:
             Z, M, S, T = Z[:400], M[:400], S[:400], T[:400]
-        junk = np.zeros((256 * 1024 if cold else 8) // 8)
         out = []
-        for call in (True, False):  # minus the loop and the memory reads alone
-            drive(ws, Z[:2], M[:2], S[:2], T[:2], h, 1, do_met, junk, call)
+        for call in (True, False):  # minus the loop alone
+            drive(ws, Z[:2], M[:2], S[:2], T[:2], h, 1, do_met, call)
             best = np.inf
             for _ in range(15):
                 t = time.perf_counter()
-                drive(ws, Z, M, S, T, h, reps, do_met, junk, call)
+                drive(ws, Z, M, S, T, h, reps, do_met, call)
                 best = min(best, time.perf_counter() - t)
             out.append(best / (reps * len(Z)) * 1e9)
         return out[0] - out[1]
 
     return {
-        "event-free step": per_step(False, 10, False, False),
-        "event step": per_step(True, 200, False, False),
-        "event step in the window": per_step(True, 200, True, False),
-        "event step, cold cache": per_step(True, 100, False, True),
+        "event-free step": per_step(False, 10, False),
+        "event step": per_step(True, 200, False),
+        "event step in the window": per_step(True, 200, True),
         "n_event_steps": len(steps[True][0]),
     }
 

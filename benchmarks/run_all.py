@@ -16,7 +16,7 @@ Rows:
   interpreter, imports and loading the compiled kernels from numba's cache);
 * system-steps per second per core against this machine's assumed peak, overall and for
   the step loop alone (event-free steps), and the cost of one event, in the batch and on
-  the event path by itself (``bench_events.py``: warm and cold cache);
+  the event path by itself (``bench_events.py``);
 * a sweep of 10^5 runs in process against a Dask LocalCluster, and Dask's per-task
   overhead;
 * compile time of the first call, with an empty numba cache and with it filled.
@@ -170,7 +170,7 @@ def bench_batch(n_batch, t_scipy_run, quick=False):
         f"{(per - t_w / m) / max(n_ev, 1) * cores * 1e6:.2f}", "us",
         f"(random - stuck batch) / {n_ev:.0f} events per run; "
         f"events are {1 - t_w / m / per:.0%} of the batch time")
-    # the event path by itself (bench_events.py): the same steps redone, warm and cold
+    # the event path by itself (bench_events.py): the same steps redone one at a time
     costs = bench_events.event_path_costs()
     n_ev_steps = costs.pop("n_event_steps")
     for k, v in costs.items():
