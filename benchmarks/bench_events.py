@@ -98,9 +98,9 @@ def event_path_costs(h=1e-3):
         return out[0] - out[1]
 
     return {
-        "event-free step": per_step(False, 10, False),
-        "event step": per_step(True, 200, False),
-        "event step in the window": per_step(True, 200, True),
+        "event-free step": per_step(False, 50, False),
+        "event step": per_step(True, 1000, False),
+        "event step in the window": per_step(True, 1000, True),
         "n_event_steps": len(steps[True][0]),
     }
 
