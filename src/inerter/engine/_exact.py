@@ -30,12 +30,17 @@ single run (one lane) and the vectorised batch kernel (:func:`sweep_batch`), whi
 ``LANES`` runs side by side, systems inside the time loop, branch-free, and hands the
 lanes whose step has an event to the scalar event path.
 
-Cost notes (measured; see ``benchmarks/run_all.py``): the vectorised rig step is ~3 ns
-per lane; an event, ~2-4 µs, is most of a random batch's time.  Numba counts every
-array argument (a tuple member by member) with atomic increments, so the event path's
-helpers take the arrays they read, and the batch and single-run drivers hand them
-views that hold no reference (:func:`_borrowed`, ``_jit.borrow``) while they keep the
-owners alive.
+Cost notes (measured; see ``benchmarks/run_all.py`` and ``benchmarks/bench_events.py``):
+the vectorised rig step is ~3 ns per lane.  On the exact path an event-free step costs
+~0.45 µs, a step with an event ~1.1 µs and one inside the measuring window ~2.2 µs; in a
+random batch an event costs ~2-2.5 µs with its share of the slip modes' slot builds and
+the lane reload, about half of the batch's time.  Rewriting the Taylor terms, Horner
+sums or dot products in registers, or as two interleaved recurrences (A²), or inlining
+them, measured no faster on the event path: its cost is spread over many small steps.
+Numba counts every array argument (a tuple member by member) with atomic increments, so
+the event path's helpers take the arrays they read, and the batch and single-run
+drivers hand them views that hold no reference (:func:`_borrowed`, ``_jit.borrow``)
+while they keep the owners alive.
 """
 from __future__ import annotations
 
