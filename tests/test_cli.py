@@ -102,3 +102,16 @@ def test_python_api_errors_name_the_argument():
         SAIModel(friction=-3.0)
     with pytest.raises(InerterValueError, match="`frequency`"):
         RigSetup(frequency=0.0)
+
+
+def test_start_up_imports_no_heavy_scipy_parts():
+    """``import inerter`` (and so every CLI command's start) loads scipy's integrate,
+    signal, interpolate and optimize packages only where they are used: together they
+    were 0.8 s of each start, a third of a 10^4-run sweep's whole process."""
+    code = ("import sys, inerter, inerter.cli; "
+            "print([m for m in ('scipy.integrate', 'scipy.signal', 'scipy.interpolate', "
+            "'scipy.optimize') if m in sys.modules])")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "[]"

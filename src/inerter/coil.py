@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.signal import lfilter
 
 from inerter._errors import InerterValueError
 
@@ -278,6 +277,8 @@ class Coil:
         i_start = float(i0)
         a = math.exp(-period / self.time_constant)
         # y[k] = a y[k-1] + (1 - a) u[k], y[-1] = i0  ->  y[k] = I((k + 1) T)
+        from scipy.signal import lfilter  # (here: scipy.signal takes 0.35 s to import)
+
         ends, _ = lfilter([1.0 - a], [1.0, -a], u, zi=[a * i_start])
         starts = np.concatenate(([i_start], ends[:-1]))
         k = np.minimum(np.floor(t_arr / period).astype(np.int64), u.size - 1)

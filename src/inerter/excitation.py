@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ._errors import InerterValueError
 from .engine import _kernels as _k
@@ -250,6 +249,8 @@ class Recorded(Signal):
 
     @cached_property
     def _spline(self):
+        from scipy.interpolate import CubicSpline  # (here: a 0.4-s import otherwise)
+
         return CubicSpline(self.time, self.values, bc_type="not-a-knot")
 
     @cached_property

@@ -49,8 +49,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import PchipInterpolator
-from scipy.optimize import brentq
 
 from inerter._errors import InerterTypeError, InerterValueError
 
@@ -159,6 +157,8 @@ class MRFluid(abc.ABC):
             elif target >= tau_hi:
                 flat_out[k] = h_max
             else:
+                from scipy.optimize import brentq  # (imported on use: start-up time)
+
                 flat_out[k] = brentq(
                     lambda h, t=target: float(self.yield_stress(h)) - t,
                     0.0,
@@ -370,7 +370,8 @@ class TabulatedFluid(MRFluid):
     yield_stress_points: tuple[float, ...]
     viscosity: float
     name: str = "tabulated fluid"
-    _interp: PchipInterpolator = field(init=False, repr=False, compare=False)
+    _interp: "scipy.interpolate.PchipInterpolator" = field(init=False, repr=False,
+                                                           compare=False)
 
     def __post_init__(self) -> None:
         h = np.asarray(self.field_points, dtype=float)
@@ -411,6 +412,8 @@ class TabulatedFluid(MRFluid):
         object.__setattr__(self, "field_points", tuple(float(v) for v in h))
         object.__setattr__(self, "yield_stress_points", tuple(float(v) for v in t))
         object.__setattr__(self, "viscosity", eta)
+        from scipy.interpolate import PchipInterpolator  # (imported on use: start-up time)
+
         object.__setattr__(self, "_interp", PchipInterpolator(h, t, extrapolate=False))
 
     @classmethod

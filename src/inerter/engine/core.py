@@ -4,10 +4,10 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field
+from collections.abc import Mapping as _MappingABC
 from typing import Mapping, Protocol, Sequence
 
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from .._errors import InerterTypeError, InerterValueError, SimulationError
 from ..network import GROUND, Damper, ForceElement, Friction, Inerter, Network, Spring
@@ -27,6 +27,8 @@ __all__ = [
 
 
 def _tableau_dop853():
+    from scipy.integrate._ivp import dop853_coefficients as _dop  # (0.4 s to import: on use)
+
     ns = _dop.N_STAGES
     return (
         np.ascontiguousarray(_dop.A[:ns, :ns]),
@@ -43,11 +45,30 @@ def _tableau_rk4():
     return A, np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6]), np.array([0.0, 0.5, 0.5, 1.0])
 
 
+class _Tableaus(_MappingABC):
+    """name -> (A, b, c, order), each tableau built on first use (scipy's DOP853
+    coefficients cost a 0.4-s import of scipy.integrate, which the exact engine and
+    the CLI's start-up do without)."""
+
+    _make = {"dop853": lambda: (*_tableau_dop853(), 8), "rk4": lambda: (*_tableau_rk4(), 4)}
+
+    def __init__(self):
+        self._built = {}
+
+    def __getitem__(self, name):
+        if name not in self._built:
+            self._built[name] = self._make[name]()
+        return self._built[name]
+
+    def __iter__(self):
+        return iter(self._make)
+
+    def __len__(self):
+        return len(self._make)
+
+
 #: Fixed-step explicit Runge-Kutta tableaus between events: name -> (A, b, c, order).
-METHODS = {
-    "dop853": (*_tableau_dop853(), 8),
-    "rk4": (*_tableau_rk4(), 4),
-}
+METHODS = _Tableaus()
 
 STATUS_MESSAGES = {
     _k.STATUS_OK: "ok",
