@@ -202,12 +202,18 @@ def bench_batch(n_batch, t_scipy_run, quick=False):
         row(f"numpy-vectorised RK4 dt {dt:g}, tanh eps {eps:g} / batch", f"{t_np / m / per:.0f}x", "",
             f"worst peak error {e:.1e}")
     # scipy with events per run, including process start
+    # (the script a user would write: inerter only, the rig network built in place)
     code = ("import time, numpy as np; t=time.perf_counter(); "
-            "import sys; sys.path.insert(0, %r); import run_all as ra; "
-            "from inerter.engine.core import steady_cycle; "
+            "from inerter import Network, Sine, steady_cycle; "
+            "net=Network(); net.add_node('x1'); net.add_node('x2'); "
+            "net.add_inerter('b','x1','x2',%r); net.add_friction('mr','x1','x2',%r); "
+            "net.add_spring('ks','x2','ground',%r); net.add_damper('cs','x2','ground',%r); "
+            "net.prescribe('x1', Sine(amplitude=%r, frequency=%r)); "
             "n=%d; rng=np.random.default_rng(7); f=rng.uniform(0.5,2,n); "
-            "steady_cycle(ra.rig_network(), duration=10.0, window=1/f, reference='x1', "
-            "vary={'x1.frequency': f}); print(time.perf_counter()-t)" % (str(HERE), n_batch))
+            "steady_cycle(net, duration=10.0, window=1/f, reference='x1', "
+            "vary={'x1.frequency': f}); print(time.perf_counter()-t)"
+            % (CASE["inertance"], CASE["bound"], CASE["stiffness"], CASE["damping"],
+               CASE["amplitude"], CASE["frequency"], n_batch))
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     total = time.perf_counter() - t0
