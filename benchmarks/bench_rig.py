@@ -96,11 +96,12 @@ def compare(repeat=5, smoothed=True):
     rows = []
     net = rig_network()
     simulate(net, duration=T_END, method="exact")  # warm (compiled or loaded from cache)
-    simulate(net, duration=T_END)
+    simulate(net, duration=T_END, method="dop853")
     t_in, r = best_of(lambda: simulate(net, duration=T_END, method="exact"), repeat)
     rows.append(("inerter exact (matrix exponential, 1 ms, exact events)", t_in,
                  err(r.transmitted_force()), r.n_events))
-    t_rk, r_rk = best_of(lambda: simulate(net, duration=T_END), repeat)
+    # (the method named: "auto", the default, is the exact propagator on this network)
+    t_rk, r_rk = best_of(lambda: simulate(net, duration=T_END, method="dop853"), repeat)
     rows.append(("inerter DOP853 fixed 1 ms, exact events", t_rk, err(r_rk.transmitted_force()),
                  r_rk.n_events))
     for method in ("DOP853", "LSODA", "RK45"):

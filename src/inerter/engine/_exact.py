@@ -67,8 +67,9 @@ M_PEAK, M_SQ, M_DISS, M_FA, M_AA, M_DUR = range(6)
 N_MET = 6
 # quadrature channels: the four energies, then F^2, F a, a^2 of the probes
 N_CH = 7
-# scratch rows (SCR[0], one for all lanes): state, powers (N_GL x N_CH), -, polynomial, -, -, the states at
-# the Gauss-Legendre nodes, then the Taylor terms (KMAX + 1, and the largest terms)
+# scratch rows (SCR[0], one for all lanes): state, powers (N_GL x N_CH), -, polynomial,
+# -, -, the states at the Gauss-Legendre nodes, then the Taylor terms (KMAX + 1, and the
+# largest terms)
 S_Z, S_PW, S_CF, S_NODES, S_T = 0, 1, 3, 6, 6 + N_GL
 LANES = 32
 
@@ -842,8 +843,8 @@ def _taylor(A, na, ndyn, z0, H, T):
 def _horner(T, K, theta, na, out):
     """``out[c] = Σ_k T[k, c] θ^k`` (Horner in each component).  The components go
     side by side, the terms outermost: the same operations per component as one Horner
-    chain after another, but independent, so they vectorise instead of waiting on each
-    other (the event path's hottest loop, in the event nudge, once)."""
+    chain after another (bitwise), written as independent sums.  (Its arithmetic is not
+    what the event path waits on: holding the sums in registers measured no faster.)"""
     for c in range(na):
         out[c] = T[K, c]
     for i in range(K):
