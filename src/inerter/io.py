@@ -41,7 +41,7 @@ def write_csv(frame, path, *, float_format: str = "%.9g") -> Path:
 
     The text is pandas' ``to_csv(index=False, float_format=...)`` (NaN as an empty
     field); a frame of numbers only is formatted row by row with one ``%`` format,
-    about three times faster (a 10⁶-run sweep spends seconds here)."""
+    about 2.5 times faster (a 10⁶-run sweep spends seconds here)."""
     with atomic_path(path) as tmp:
         if (isinstance(float_format, str) and frame.columns.nlevels == 1
                 and frame.columns.is_unique

@@ -876,21 +876,30 @@ def _poly(cf, K, theta):
 
 
 @njit(inline="always")
-def _scan8(cf, K):
-    """``p(m/8)`` for m = 1..8: :func:`_poly` at the eight points of the root finder's
-    scan, bitwise, as eight independent Horner sums in one pass (they vectorise: the
-    scan costs about one evaluation instead of up to eight)."""
-    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = cf[K]
-    for k in range(K - 1, -1, -1):
-        c = cf[k]
-        a1 = a1 * 0.125 + c
-        a2 = a2 * 0.25 + c
-        a3 = a3 * 0.375 + c
-        a4 = a4 * 0.5 + c
-        a5 = a5 * 0.625 + c
-        a6 = a6 * 0.75 + c
-        a7 = a7 * 0.875 + c
-        a8 = a8 * 1.0 + c
+def _scan8(cf, K, th_end, d):
+    """``p(th_end·m/8)`` (``d`` 0) or ``p'(th_end·m/8)`` (``d`` 1) for m = 1..8: the
+    scans of the root finder and of :func:`_poly_peak`, as eight independent Horner
+    sums in one pass (about one evaluation instead of eight).  Bitwise the scalar
+    Horner from the top term (:func:`_poly`, p' with coefficients ``k·cf[k]``)."""
+    t1 = th_end * 1 / 8
+    t2 = th_end * 2 / 8
+    t3 = th_end * 3 / 8
+    t4 = th_end * 4 / 8
+    t5 = th_end * 5 / 8
+    t6 = th_end * 6 / 8
+    t7 = th_end * 7 / 8
+    t8 = th_end * 8 / 8
+    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
+    for k in range(K, d - 1, -1):
+        c = k * cf[k] if d == 1 else cf[k]
+        a1 = a1 * t1 + c
+        a2 = a2 * t2 + c
+        a3 = a3 * t3 + c
+        a4 = a4 * t4 + c
+        a5 = a5 * t5 + c
+        a6 = a6 * t6 + c
+        a7 = a7 * t7 + c
+        a8 = a8 * t8 + c
     return (a1, a2, a3, a4, a5, a6, a7, a8)
 
 
@@ -902,7 +911,7 @@ def _first_root(cf, K):
     if the polynomial stays nonnegative on the scan (steps resolve the dynamics, so
     the flow is smooth on this scale).  Returns ``(θ, n)`` with ``n`` the number of
     polynomial evaluations after the scan (the cost, a regression guard in the tests)."""
-    return _root_in_scan(cf, K, _scan8(cf, K))
+    return _root_in_scan(cf, K, _scan8(cf, K, 1.0, 0))
 
 
 @njit
@@ -1152,7 +1161,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
         jmin = 0
         for j in range(2 * ng):
             _coeffs(ROWS, l, s, ev0 + j, T, K, na, cf)
-            scan = _scan8(cf, K)
+            scan = _scan8(cf, K, 1.0, 0)
             if scan[7] < 0.0:  # p(1)
                 th, _ = _root_in_scan(cf, K, scan)
                 if th < th_ev:
@@ -1255,7 +1264,7 @@ def _poly_peak(cf, K, th_end, met):
     for sign changes of p' at nine points, evaluated in one pass, then Newton)."""
     n_scan = 8
     d0 = cf[1] if K >= 1 else 0.0  # p'(0)
-    ds = _dscan8(cf, K, th_end)
+    ds = _scan8(cf, K, th_end, 1)
     dprev = d0
     for m in range(1, n_scan + 1):
         th = th_end * m / n_scan
@@ -1281,32 +1290,6 @@ def _poly_peak(cf, K, th_end, met):
                 if v > met[M_PEAK]:
                     met[M_PEAK] = v
         dprev = d
-
-
-@njit(inline="always")
-def _dscan8(cf, K, th_end):
-    """``p'(th_end·m/8)`` for m = 1..8, as :func:`_poly_peak`'s scalar loop evaluated
-    them (Horner from the top term), eight independent sums in one pass."""
-    t1 = th_end * 1 / 8
-    t2 = th_end * 2 / 8
-    t3 = th_end * 3 / 8
-    t4 = th_end * 4 / 8
-    t5 = th_end * 5 / 8
-    t6 = th_end * 6 / 8
-    t7 = th_end * 7 / 8
-    t8 = th_end * 8 / 8
-    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
-    for k in range(K, 0, -1):
-        c = k * cf[k]
-        a1 = a1 * t1 + c
-        a2 = a2 * t2 + c
-        a3 = a3 * t3 + c
-        a4 = a4 * t4 + c
-        a5 = a5 * t5 + c
-        a6 = a6 * t6 + c
-        a7 = a7 * t7 + c
-        a8 = a8 * t8 + c
-    return (a1, a2, a3, a4, a5, a6, a7, a8)
 
 
 @njit
@@ -1388,7 +1371,7 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
     Fm = PHI[l, s]
     Rm = ROWS[l, s]
     Wm = NODE[l, s]
-    _affine(l, s, z, ws[0], ws[7], ws[8], ws[9], B, GC, WL, KQ, quad)
+    _affine(l, s, z, LAY, PHI, NODE, ROWS, B, GC, WL, KQ, quad)
     mask = HNODE[l, s] >> 1
     for q in range(4):
         act[q] = ((mask >> q) & 1) == 1
@@ -1453,7 +1436,7 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
             Fm = PHI[l, s]
             Rm = ROWS[l, s]
             Wm = NODE[l, s]
-            _affine(l, s, z, ws[0], ws[7], ws[8], ws[9], B, GC, WL, KQ, quad)
+            _affine(l, s, z, LAY, PHI, NODE, ROWS, B, GC, WL, KQ, quad)
             mask = HNODE[l, s] >> 1
             for q in range(4):
                 act[q] = ((mask >> q) & 1) == 1
