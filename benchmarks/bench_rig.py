@@ -2,8 +2,10 @@
 
 Runs, in one process, this engine and scipy ``solve_ivp`` with events (the careful
 event-driven solver a scipy user would write, ``scipy_reference.solve_rig_scipy``) at
-several tolerances, all checked against the same high-accuracy reference (DOP853 at
-rtol 1e-13 with exact event handling), and prints time ratios and errors.  The machine is
+several tolerances, and OpenSees where openseespy imports (``opensees_reference``:
+Newmark, friction as a stiff ``ElasticPP`` stick), all checked against the same
+high-accuracy reference (DOP853 at rtol 1e-13 with exact event handling), and prints
+time ratios and errors.  The machine is
 noisy: quote the ratios, not the seconds.  First-call compile time is measured in fresh
 subprocesses, with an empty numba cache (cold) and with the cache filled (cached).
 
@@ -26,6 +28,13 @@ HERE = Path(__file__).resolve().parent
 spec = importlib.util.spec_from_file_location("scipy_reference", HERE / "scipy_reference.py")
 ref_mod = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(ref_mod)
+spec = importlib.util.spec_from_file_location("opensees_reference", HERE / "opensees_reference.py")
+ops_mod = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ops_mod)
+#: OpenSees settings compared (step [s], ElasticPP stick stiffness [N/m]): the usual
+#: 1 ms with a stiff stick, and the most accurate this rig converges at in well under a
+#: second (a stiffer stick needs a finer step for Newton to converge)
+OPENSEES_SETTINGS = ((1e-3, 1e9), (1e-4, 1e11))
 
 CASE = dict(amplitude=0.02, frequency=1.0, bound=1310.0, inertance=600.0, stiffness=5.5e6,
             damping=7000.0)
@@ -80,9 +89,9 @@ def best_of(fn, repeat):
 
 def compare(repeat=5, smoothed=True):
     """Rows ``(solver, seconds, error, events)``: inerter exact, inerter DOP853, scipy
-    with events (DOP853, LSODA, RK45 at rtol 1e-8 and 1e-10) and, with ``smoothed``,
-    tanh-smoothed LSODA; errors are the last cycle's largest force error over the
-    reference peak."""
+    with events (DOP853, LSODA, RK45 at rtol 1e-8 and 1e-10), OpenSees where openseespy
+    imports (``opensees_reference``, events None) and, with ``smoothed``, tanh-smoothed
+    LSODA; errors are the last cycle's largest force error over the reference peak."""
     from inerter import simulate
 
     t_eval = np.round(np.arange(0, int(T_END * 1000) + 1) * 1e-3, 12)
@@ -113,6 +122,14 @@ def compare(repeat=5, smoothed=True):
             )
             rows.append((f"scipy solve_ivp {method} + events, rtol {rtol:g}", t_s, err(s["force"]),
                          s["n_events"]))
+    if ops_mod.unavailable() is None:
+        for dt, k_stick in OPENSEES_SETTINGS:
+            t_s, s = best_of(lambda: ops_mod.solve_rig_opensees(**CASE, t_end=T_END, dt=dt,
+                                                                k_stick=k_stick),
+                             max(1, repeat // 2))
+            force = ops_mod.on_grid(s["t"], s["force"], t_eval)
+            rows.append((f"OpenSees Newmark {dt * 1e3:g} ms, ElasticPP stick {k_stick:g} N/m",
+                         t_s, err(force) if s["ok"] else float("nan"), None))
     for eps in ((1e-3, 1e-5) if smoothed else ()):
         t_s, s = best_of(lambda: ref_mod.solve_rig_smoothed(**{k: v for k, v in CASE.items()},
                                                             t_end=T_END, t_eval=t_eval, eps=eps,
@@ -125,7 +142,8 @@ def compare(repeat=5, smoothed=True):
 
 def best_scipy(rows):
     """The fastest scipy-with-events row at <= 1e-6 (or inerter's own) error."""
-    eligible = [r_ for r_ in rows[2:] if r_[2] <= max(1e-6, rows[0][2]) and "smoothed" not in r_[0]]
+    eligible = [r_ for r_ in rows[2:] if r_[2] <= max(1e-6, rows[0][2]) and r_[0].startswith("scipy")
+                and "smoothed" not in r_[0]]
     return min(eligible, key=lambda r_: r_[1]) if eligible else None
 
 

@@ -2,7 +2,7 @@
 
 * isolation: 20 s of the SDOF isolator with the SAI and 310 N friction (paper eq. 10),
   against ``solve_ivp`` with events (``scipy_reference.solve_sdof_scipy``), errors against
-  a tight-tolerance reference; OpenSees where openseespy imports.
+  a tight-tolerance reference; OpenSees (``opensees_reference``) where openseespy imports.
 * tracking: a 10-s inertance-tracking run (nonlinear model + compensator, 1 kHz
   controller) against the same closed loop in ``solve_ivp``: one call per held sample,
   with events for the stick/slip switches inside it.
@@ -28,6 +28,9 @@ HERE = Path(__file__).resolve().parent
 spec = importlib.util.spec_from_file_location("scipy_reference", HERE / "scipy_reference.py")
 ref = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(ref)
+spec = importlib.util.spec_from_file_location("opensees_reference", HERE / "opensees_reference.py")
+ops_ref = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ops_ref)
 
 
 def timed(fn, repeat=3):
@@ -53,11 +56,18 @@ def bench_isolation():
                                                     rtol=rtol, atol=rtol * 1e-3), 2)
         rows.append((f"solve_ivp {method} + events, rtol {rtol:g}", t_s,
                      np.max(np.abs(s["x"] - exact["x"])) / scale))
-    try:
-        import openseespy.opensees  # noqa: F401
-        rows.append(("OpenSees", float("nan"), float("nan")))
-    except Exception as exc:  # noqa: BLE001 - report why, do not fail
-        print(f"  (OpenSees skipped: openseespy does not import here: {exc})")
+    why = ops_ref.unavailable()
+    if why is None:
+        # friction as a stiff ElasticPP stick: the usual 1 ms, and a 10x finer step with a
+        # 10x stiffer stick (the regularisation, not the step, sets the error)
+        for dt, k_stick in ((1e-3, 1e8), (1e-4, 1e9)):
+            t_s, s = timed(lambda: ops_ref.solve_sdof_opensees(t_end=20.0, dt=dt, k_stick=k_stick),
+                           1)
+            x = ops_ref.on_grid(s["t"], s["x"], r.time)
+            rows.append((f"OpenSees Newmark {dt * 1e3:g} ms, ElasticPP stick {k_stick:g} N/m", t_s,
+                         np.max(np.abs(x - exact["x"])) / scale if s["ok"] else float("nan")))
+    else:
+        print(f"  (OpenSees skipped: openseespy does not import here: {why})")
     return "SDOF isolator, 20 s, f = 310 N", rows
 
 

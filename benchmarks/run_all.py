@@ -8,7 +8,8 @@ Rows:
 
 * single 10-s rig run: inerter (exact propagator, and DOP853) against scipy
   ``solve_ivp`` with events (RK45, DOP853, LSODA at two tolerances), every error
-  against the same tight reference; OpenSees where openseespy imports;
+  against the same tight reference; OpenSees (Newmark, friction as a stiff ElasticPP
+  stick) where openseespy imports;
 * batch (``steady_cycle``, the vectorised exact kernel, last-cycle measures) against a
   numpy-vectorised fixed-step RK4 over the same runs (tanh-regularised friction, as a
   user would write it), against the single-run compiled loop (one ``simulate`` per
@@ -71,12 +72,9 @@ def bench_single(repeat):
     best = bench_rig.best_scipy(found)
     row("SPEED-UP over the best scipy option at <= 1e-6 (target >= 100x)",
         f"{best[1] / t_ex:.0f}x", "", best[0])
-    try:
-        import openseespy.opensees  # noqa: F401
-
-        row("OpenSees", "n/a", "", "openseespy imports, but has no stick-slip inerter element")
-    except Exception as exc:  # noqa: BLE001 - any import failure
-        row("OpenSees", "n/a", "", f"openseespy does not import here ({type(exc).__name__})")
+    why = bench_rig.ops_mod.unavailable()
+    if why is not None:
+        row("OpenSees", "n/a", "", f"openseespy does not import here ({why[:60]})")
     return best[1]
 
 
