@@ -115,3 +115,17 @@ def test_start_up_imports_no_heavy_scipy_parts():
                        timeout=120)
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == "[]"
+
+
+def test_random_design_does_not_import_scipy_stats():
+    """The default design needs numpy only; ``scipy.stats`` (for the Latin hypercube and
+    Sobol designs) took 1.5 s to import, paid by every sweep and by every Dask worker."""
+    code = ("import sys; from inerter.sweep import SweepSpec, samples; "
+            "s = samples(SweepSpec(ranges={'frequency': '0.5:2'}, samples=10)); "
+            "a = 'scipy.stats' in sys.modules; "
+            "samples(SweepSpec(ranges={'frequency': '0.5:2'}, samples=10, design='lhs')); "
+            "print(a, 'scipy.stats' in sys.modules)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["False", "True"]

@@ -115,8 +115,6 @@ class SweepSpec:
 
 def samples(spec: SweepSpec) -> dict:
     """The sampled parameter values (``{name: array}``), reproducible from the seed."""
-    from scipy.stats import qmc
-
     names = sorted(spec.ranges)
     d = len(names)
     n = spec.samples
@@ -125,9 +123,13 @@ def samples(spec: SweepSpec) -> dict:
     elif spec.design == "random":
         u = np.random.default_rng(spec.seed).random((n, d))
     elif spec.design == "lhs":
+        from scipy.stats import qmc  # (scipy.stats takes 1.5 s to import: only when used)
+
         u = qmc.LatinHypercube(d=d, seed=spec.seed).random(n)
     elif spec.design == "sobol":
         import warnings
+
+        from scipy.stats import qmc
 
         with warnings.catch_warnings():  # balance needs n = 2^m; any n is still a valid design
             warnings.simplefilter("ignore", UserWarning)
