@@ -273,3 +273,50 @@ def test_borrowed_views_read_and_write_their_owner():
     total, n, same = twice_plus_index(a)
     np.testing.assert_array_equal(a, want)
     assert (total, n, same) == (want[:, 1:].sum(), 2, True)
+
+
+def _two_element_network():
+    net = Network()
+    net.add_node("x1")
+    net.add_node("x2")
+    net.add_node("x3", mass=50.0)
+    net.add_inerter("b", "x1", "x2", 600.0)
+    net.add_friction("f1", "x1", "x2", 800.0)
+    net.add_spring("k2", "x2", "ground", 5.5e6)
+    net.add_damper("c2", "x2", "ground", 7000.0)
+    net.add_friction("f2", "x2", "x3", 300.0)
+    net.add_spring("k3", "x3", "ground", 2e4)
+    net.prescribe("x1", Sine(amplitude=0.02, frequency=1.3))
+    return net
+
+
+def test_mirrored_slots_equal_slots_built_directly():
+    """A mode's slot taken from its mirror (every slip reversed: the same system with
+    those bounds negated, so signs alone) equals the slot built from scratch, entry by
+    entry: propagator, node propagators, generator, rows (events included), power forms
+    and, when built, the window's quadratic forms.  Two friction elements, so that
+    sticking and slipping elements mix."""
+    sys_ = compile_network(_two_element_network())
+    assert sys_.n_groups == 2
+    names = {"AM": 6, "PHI": 7, "NODE": 8, "ROWS": 9, "QP": 13, "FNODE": 14}
+    checked = 0
+    for code in range(9):
+        modes = np.zeros(2, dtype=np.int64)
+        ex._digits(code, 2, modes)
+        if not modes.any():
+            continue
+        mirror = ex.mode_code(-modes, 2)
+        direct = _exact_workspace(sys_, 1e-3)
+        assert ex._slot(0, code, direct) == code
+        ex._nodes(0, code, direct)
+        mirrored = _exact_workspace(sys_, 1e-3)
+        assert ex._slot(0, mirror, mirrored) == mirror
+        ex._nodes(0, mirror, mirrored)
+        assert ex._slot(0, code, mirrored) == code  # (from the mirror)
+        assert mirrored[5][0, code] == direct[5][0, code] != 0  # nodes came along
+        for name, k in names.items():
+            a, b = direct[k][0, code], mirrored[k][0, code]
+            assert np.any(a != 0), name
+            np.testing.assert_array_equal(b, a, err_msg=f"{name}, mode {modes}")
+        checked += 1
+    assert checked == 8

@@ -543,6 +543,16 @@ def _build_slot(l, code, s, ws):
     WR = SRC[l, 3 * npr + nfs:3 * npr + nfs + ng]
     modes = np.empty(ng, dtype=np.int64)
     _digits(code, ng, modes)
+    if nmc > 1:
+        # the mode with every slip reversed, if built, gives this one by signs alone
+        mirror = 0
+        mul = 1
+        for e in range(ng):
+            m = modes[e]
+            mirror += mul * (0 if m == 0 else (2 if m > 0 else 1))
+            mul *= 3
+        if mirror != code and HAVE[l, mirror] == mirror:
+            return _mirror(l, code, s, mirror, modes, ws)
     R = ROWS[l, s]
     ACC = R[0:nf]
     PHR = R[nf:nf + ng]
@@ -581,21 +591,7 @@ def _build_slot(l, code, s, ws):
             FPR[p, i] += M[_k.I_KPF, p, i]
         for j in range(nu):
             FPR[p, iU + j] += M[_k.I_UP, p, j]
-    # event rows: event where row . z < 0
-    for e in range(ng):
-        me = modes[e]
-        for c in range(na):
-            if me != 0:
-                EV[2 * e, c] = me * WR[e, c]
-                EV[2 * e + 1, c] = 0.0
-            else:
-                EV[2 * e, c] = -PHR[e, c]
-                EV[2 * e + 1, c] = PHR[e, c]
-        if me != 0:
-            EV[2 * e + 1, i1] = 1.0
-        else:
-            EV[2 * e, iF + e] += 1.0
-            EV[2 * e + 1, iF + e] += 1.0
+    _event_rows(EV, modes, WR, PHR, ng, na, i1, iF)
     # the two probes
     nc = nf + npr
     MC = MC2[l]
@@ -622,6 +618,80 @@ def _build_slot(l, code, s, ws):
     ws[14][l, s] = FN[:N_GL]
     _power_forms(l, s, ws, False)
     HNODE[l, s] = 0
+    HAVE[l, s] = code
+    return s
+
+
+@njit
+def _event_rows(EV, modes, WR, PHR, ng, na, i1, iF):
+    """The event rows of a mode: an event where ``row · z < 0`` (``s·w`` of a slipping
+    element, ``F ∓ φ`` of a sticking one)."""
+    for e in range(ng):
+        me = modes[e]
+        for c in range(na):
+            if me != 0:
+                EV[2 * e, c] = me * WR[e, c]
+                EV[2 * e + 1, c] = 0.0
+            else:
+                EV[2 * e, c] = -PHR[e, c]
+                EV[2 * e + 1, c] = PHR[e, c]
+        if me != 0:
+            EV[2 * e + 1, i1] = 1.0
+        else:
+            EV[2 * e, iF + e] += 1.0
+            EV[2 * e + 1, iF + e] += 1.0
+
+
+@njit
+def _mirror(l, code, s, s2, modes, ws):
+    """Slot ``s`` of mode ``code`` from slot ``s2`` of its mirror, the same mode with
+    every slip reversed.  The mirror is the same system with the slipping elements'
+    bounds negated: with ``D`` the diagonal of -1 at those bounds' coordinates and 1
+    elsewhere, ``A = D A₂ D``, so ``Φ = D Φ₂ D`` (and the node propagators), every
+    linear row ``R = R₂ D`` and every quadratic form ``Q = D Q₂ D``.  Each is an exact
+    sign change of what a build computes (the same sums, negated term by term); only
+    the event rows (``s·w``) are built anew.  Half the slot builds of a one-element
+    network, which a random batch makes per lane."""
+    LAY = ws[0]
+    SRC = ws[3]
+    HAVE = ws[4]
+    HNODE = ws[5]
+    AM = ws[6]
+    PHI = ws[7]
+    NODE = ws[8]
+    ROWS = ws[9]
+    QP = ws[13]
+    FN = ws[14]
+    nf = LAY[L_NF]
+    npr = LAY[L_NP]
+    ng = LAY[L_NG]
+    nfs = LAY[L_NFS]
+    na = LAY[L_NA]
+    iF = LAY[L_IF]
+    dd = np.ones(na)
+    for e in range(ng):
+        if modes[e] != 0:
+            dd[iF + e] = -1.0
+    for i in range(na):
+        for c in range(na):
+            g = dd[i] * dd[c]
+            AM[l, s, i, c] = g * AM[l, s2, i, c]
+            PHI[l, s, i, c] = g * PHI[l, s2, i, c]
+            for k in range(N_GL):
+                FN[l, s, k, i, c] = g * FN[l, s2, k, i, c]
+            for q in range(N_CH):
+                QP[l, s, q, i, c] = g * QP[l, s2, q, i, c]
+                NODE[l, s, q, i, c] = g * NODE[l, s2, q, i, c]
+    oev = nf + ng + npr
+    for r in range(ROWS.shape[2]):
+        if oev <= r < oev + 2 * ng:
+            continue
+        for c in range(na):
+            ROWS[l, s, r, c] = ROWS[l, s2, r, c] * dd[c]
+    WR = SRC[l, 3 * npr + nfs:3 * npr + nfs + ng]
+    _event_rows(ROWS[l, s, oev:oev + 2 * ng], modes, WR, ROWS[l, s, nf:nf + ng], ng, na,
+                LAY[L_IONE], iF)
+    HNODE[l, s] = HNODE[l, s2]
     HAVE[l, s] = code
     return s
 
