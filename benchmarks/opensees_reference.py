@@ -76,6 +76,17 @@ def _drive(ops, node, amplitude, frequency, t_end):
     ops.imposedMotion(node, 1, 1)
 
 
+def _elements(ops, inertance, k_stick, bound, stiffness, damping, spring_nodes):
+    """The device between nodes 1 and 2 (inerter, and friction as ``ElasticPP`` of
+    stiffness ``k_stick`` capped at ``bound``), and the spring and damper between
+    ``spring_nodes``; trusses of length 1 m and area 1, so stress is force."""
+    ops.element("InertiaTruss", 1, 1, 2, float(inertance))
+    ops.uniaxialMaterial("ElasticPP", 1, float(k_stick), float(bound) / k_stick)
+    ops.element("Truss", 2, 1, 2, 1.0, 1)
+    ops.uniaxialMaterial("Elastic", 2, float(stiffness), float(damping))
+    ops.element("Truss", 3, *spring_nodes, 1.0, 2)
+
+
 def _analyse(ops, node, dt, t_end, tol, d):
     """Newmark (average acceleration) over ``t_end``; ``node``'s displacement and
     velocity on the grid ``0, dt, ..`` (from its recorders).  Returns (ok, t, x, v)."""
@@ -112,13 +123,9 @@ def solve_rig_opensees(*, amplitude=0.02, frequency=1.0, bound=1310.0, inertance
     with tempfile.TemporaryDirectory() as d:
         _start(ops, os.path.join(d, "ops.log"))
         for n in (1, 2, 3):
-            ops.node(n, float(n - 1))  # (truss elements need a length: 1 m, area 1)
+            ops.node(n, float(n - 1))  # (truss elements need a length)
         ops.fix(3, 1)
-        ops.element("InertiaTruss", 1, 1, 2, float(inertance))
-        ops.uniaxialMaterial("ElasticPP", 1, float(k_stick), float(bound) / k_stick)
-        ops.element("Truss", 2, 1, 2, 1.0, 1)
-        ops.uniaxialMaterial("Elastic", 2, float(stiffness), float(damping))
-        ops.element("Truss", 3, 2, 3, 1.0, 2)
+        _elements(ops, inertance, k_stick, bound, stiffness, damping, (2, 3))
         _drive(ops, 1, amplitude, frequency, t_end)
         ok, t, x2, v2 = _analyse(ops, 2, dt, t_end, tol, d)
     return {"t": t, "force": stiffness * x2 + damping * v2, "x2": x2, "v2": v2, "ok": ok,
@@ -137,11 +144,7 @@ def solve_sdof_opensees(*, mass=557.0, stiffness=22000.0, damping=1500.0, inerta
         _start(ops, os.path.join(d, "ops.log"))
         ops.node(1, 0.0)
         ops.node(2, 1.0, "-mass", float(mass))
-        ops.element("InertiaTruss", 1, 1, 2, float(inertance))
-        ops.uniaxialMaterial("ElasticPP", 1, float(k_stick), float(friction) / k_stick)
-        ops.element("Truss", 2, 1, 2, 1.0, 1)
-        ops.uniaxialMaterial("Elastic", 2, float(stiffness), float(damping))
-        ops.element("Truss", 3, 1, 2, 1.0, 2)
+        _elements(ops, inertance, k_stick, friction, stiffness, damping, (1, 2))
         _drive(ops, 1, amplitude, frequency, t_end)
         ok, t, x, _ = _analyse(ops, 2, dt, t_end, tol, d)
     return {"t": t, "x": x, "ok": ok, "wall_s": time.perf_counter() - start}
