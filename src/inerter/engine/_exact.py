@@ -545,12 +545,11 @@ def _build_slot(l, code, s, ws):
     _digits(code, ng, modes)
     if nmc > 1:
         # the mode with every slip reversed, if built, gives this one by signs alone
-        mirror = 0
-        mul = 1
         for e in range(ng):
-            m = modes[e]
-            mirror += mul * (0 if m == 0 else (2 if m > 0 else 1))
-            mul *= 3
+            modes[e] = -modes[e]
+        mirror = mode_code(modes, ng)
+        for e in range(ng):
+            modes[e] = -modes[e]
         if mirror != code and HAVE[l, mirror] == mirror:
             return _mirror(l, code, s, mirror, modes, ws)
     R = ROWS[l, s]
@@ -672,6 +671,7 @@ def _mirror(l, code, s, s2, modes, ws):
     for e in range(ng):
         if modes[e] != 0:
             dd[iF + e] = -1.0
+    nodes = HNODE[l, s2] != 0  # (the window's forms only where the mirror has them)
     for i in range(na):
         for c in range(na):
             g = dd[i] * dd[c]
@@ -681,7 +681,8 @@ def _mirror(l, code, s, s2, modes, ws):
                 FN[l, s, k, i, c] = g * FN[l, s2, k, i, c]
             for q in range(N_CH):
                 QP[l, s, q, i, c] = g * QP[l, s2, q, i, c]
-                NODE[l, s, q, i, c] = g * NODE[l, s2, q, i, c]
+                if nodes:
+                    NODE[l, s, q, i, c] = g * NODE[l, s2, q, i, c]
     oev = nf + ng + npr
     for r in range(ROWS.shape[2]):
         if oev <= r < oev + 2 * ng:
