@@ -131,6 +131,61 @@ def test_vary_equals_one_network_per_run():
         np.testing.assert_array_equal(packed[k], listed[k])
 
 
+def test_structural_vary_equals_one_network_per_run():
+    """Inertance, screw stiffness and damping varied in the packed arrays (no network per
+    run): bitwise the runs of the networks built with those values."""
+    f = np.array([0.6, 1.1, 1.7])
+    bound = np.array([400.0, 1500.0, 2800.0])
+    b = np.array([300.0, 600.0, 900.0])
+    k = np.array([2e6, 5.5e6, 9e6])
+    c = np.array([0.0, 7000.0, 12000.0])
+    packed = steady_cycle(rig_network(RigSetup(sai=SAIModel(friction=0.0))), duration=3.0,
+                          window=1 / f, reference="x1",
+                          vary={"x1.frequency": f, "sai.friction.bound": bound,
+                                "sai.inerter.b": b, "sai.screw_k.k": k, "sai.screw_c.c": c})
+    nets = [rig_network(RigSetup(frequency=fk, sai=SAIModel(
+        friction=0.0, mr_force=bk, inertance=bb, screw_stiffness=kk, screw_damping=cc)))
+        for fk, bk, bb, kk, cc in zip(f, bound, b, k, c)]
+    listed = steady_cycle(nets, duration=3.0, window=1 / f, reference="x1")
+    for key in packed:
+        np.testing.assert_array_equal(packed[key], listed[key])
+    # the inertance matters (the test would pass if it were ignored only by accident)
+    assert np.ptp(packed["equivalent_inertance_kg"]) > 100.0
+
+
+def test_packed_variants_equal_rebuilt_networks():
+    """Two free nodes, masses and every element kind varied: each packed row is bitwise
+    the compiled network rebuilt with its values, nonzero flags included (a damper set to
+    zero in one run), and so is the force probe."""
+    from inerter.engine.compile import packed_variants
+    from inerter.ride import QuarterCar, quarter_car_network
+
+    def car(ms, mu, kt, k, c, b):
+        return quarter_car_network(QuarterCar(sprung_mass=ms, unsprung_mass=mu, tyre_stiffness=kt,
+                                              stiffness=k, damping=c,
+                                              sai=SAIModel(inertance=b, friction=20.0,
+                                                           mr_force=0.0, model="ideal")),
+                                   Sine(0.01, 1.5))
+
+    runs = np.array([[250.0, 35.0, 1.6e5, 1.6e4, 300.0, 10.0],
+                     [400.0, 20.0, 2.5e5, 3.0e4, 0.0, 25.0],
+                     [180.0, 50.0, 1.0e5, 8.0e3, 900.0, 0.5]])
+    sys_ = compile_network(car(*runs[0]))
+    keys = [("body", "mass"), ("wheel", "mass"), ("tyre_k", "k"), ("k", "k"), ("c", "c"),
+            ("sai.inerter", "b")]
+    values = {key: runs[:, i] for i, key in enumerate(keys)}
+    P2, IX2, _ = packed_variants(sys_, values)
+    probes = sys_.probe(force_at="wheel", values={k: v for k, v in values.items()
+                                                  if k[1] != "mass"})
+    nm = sys_.kindex[ex._k.H_OSPAR]
+    for r in range(len(runs)):
+        ref = compile_network(car(*runs[r]))
+        np.testing.assert_array_equal(P2[r, :nm], ref.kdata[:nm])
+        np.testing.assert_array_equal(IX2[r], ref.kindex)
+        np.testing.assert_array_equal(probes[r], ref.probe(force_at="wheel"))
+    assert IX2[1, ex._k.H_NZ + ex._k.I_CFF] == 0 and IX2[0, ex._k.H_NZ + ex._k.I_CFF] == 1
+
+
 def test_auto_falls_back_and_exact_refuses_other_sources():
     t = np.linspace(0, 2, 201)
     net = Network()
@@ -152,6 +207,9 @@ def test_auto_falls_back_and_exact_refuses_other_sources():
     (dict(vary={"x9.frequency": [1.0]}), "unknown entry"),
     (dict(vary={"x1.frequency": [1.0, -1.0]}), "frequencies"),
     (dict(vary={"x1.frequency": [1.0], "sai.friction.bound": [1.0, 2.0]}), "same length"),
+    (dict(vary={"sai.inerter.k": [1.0]}), "unknown entry"),
+    (dict(vary={"sai.screw_k.k": [-1.0]}), ">= 0"),
+    (dict(vary={"sai.inerter.b": [600.0, 0.0]}), "'sai.m' has no mass and no inerter.*run 1"),
 ])
 def test_steady_cycle_argument_errors(kw, match):
     base = dict(duration=2.0, window=1.0, reference="x1")

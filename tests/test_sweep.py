@@ -80,6 +80,27 @@ def test_packed_sweep_equals_one_network_per_sample():
     assert (packed["status"] == 0).all()
 
 
+def test_structural_sweep_equals_one_network_per_sample():
+    """Inertance and screw stiffness swept: written into the packed arrays, bitwise the
+    networks built per sample."""
+    from inerter import RigSetup, SAIModel
+    from inerter.engine.core import steady_cycle
+    from inerter.systems import rig_network
+
+    sp = spec(ranges={"frequency": "0.5:2", "mr_force": "0:2000", "inertance": "300:900",
+                      "screw_stiffness": "2e6:9e6"}, samples=5)
+    packed = run_chunk(sp, 0, 5)
+    v = samples(sp)
+    nets = [rig_network(RigSetup(frequency=v["frequency"][k], sai=SAIModel(
+        mr_force=v["mr_force"][k], inertance=v["inertance"][k],
+        screw_stiffness=v["screw_stiffness"][k]))) for k in range(5)]
+    per_net = steady_cycle(nets, duration=sp.duration, window=1 / v["frequency"],
+                           reference="x1")
+    for k in packed:
+        np.testing.assert_array_equal(per_net[k], packed[k])
+    assert (packed["status"] == 0).all()
+
+
 def test_interrupted_sweep_resumes_without_loss_or_duplication(tmp_path):
     full = run_sweep(spec(), tmp_path / "full.csv")
     out = tmp_path / "part.csv"
@@ -122,6 +143,7 @@ def test_dask_local_cluster_gives_the_same_results(tmp_path):
     ({"amplitude": "0.02"}, {"samples": 0}, "samples"),
     ({"amplitude": "abc"}, {}, "LO:HI"),
     ({"amplitude": "0.02"}, {"design": "magic"}, "design"),
+    ({"inertance": "0:800"}, {}, "inertance.*> 0"),
 ])
 def test_bad_specifications(ranges, kw, match):
     with pytest.raises(InerterValueError, match=match):

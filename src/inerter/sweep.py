@@ -68,7 +68,7 @@ def parse_range(name: str, text) -> tuple[float, float]:
         raise InerterValueError(f"`{name}`: empty range {text!r} (high below low).")
     if lo < 0:
         raise InerterValueError(f"`{name}` must be >= 0, got {text!r}.")
-    if name in ("amplitude", "frequency", "screw_stiffness") and lo <= 0:
+    if name in ("amplitude", "frequency", "screw_stiffness", "inertance") and lo <= 0:
         raise InerterValueError(f"`{name}` must be > 0, got {text!r}.")
     if name == "current" and hi > PROTOTYPE.coil.max_current:
         raise InerterValueError(f"`current` must be <= {PROTOTYPE.coil.max_current} A, got {text!r}.")
@@ -179,7 +179,9 @@ def _metrics(res, frequency: float) -> tuple:
             int(res.status))
 
 
-_STRUCTURAL = ("inertance", "screw_stiffness", "screw_damping")
+#: device parameters that enter the structural matrices, and their ``vary`` names
+_STRUCTURAL = {"inertance": "sai.inerter.b", "screw_stiffness": "sai.screw_k.k",
+               "screw_damping": "sai.screw_c.c"}
 _SAMPLES: dict = {}
 
 
@@ -202,8 +204,8 @@ def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = N
 
     The nonlinear model goes through :func:`inerter.engine.core.steady_cycle` (the
     batched exact kernel, results integrated exactly over the last cycle): one packed
-    network with the sampled amplitude, frequency and Coulomb bound written in, or one
-    network per sample when the device's inertance or screw parameters are swept.  The
+    network with the sampled amplitude, frequency, Coulomb bound and (when swept) the
+    device's inertance and screw parameters written in, no network built per sample.  The
     ideal model (no free node) runs on the Runge-Kutta batch and the recorded series.
     """
     from .engine.core import simulate_batch, steady_cycle
@@ -238,21 +240,19 @@ def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = N
                 for key, v in zip(RESULTS, _metrics(res, float(fr))):
                     out[key].append(v)
         return {k: np.asarray(v) for k, v in out.items()}
-    common = dict(duration=spec.duration, dt=spec.dt, window=1.0 / freq, reference="x1")
-    if any(p in vals for p in _STRUCTURAL):
-        nets = [rig_network(RigSetup(amplitude=float(amp[k]), frequency=float(freq[k]),
-                                     sai=_sai_for(vals, k, spec.model))) for k in range(n)]
-        res = steady_cycle(nets, **common)
+    # one network, the sampled values written into its packed arrays (structural ones
+    # too: no network is built per sample)
+    fixed = {k: v for k, v in vals.items() if k not in _STRUCTURAL}
+    template = rig_network(RigSetup(amplitude=float(amp[0]), frequency=float(freq[0]),
+                                    sai=_sai_for(fixed, 0, spec.model)))
+    if "current" in vals:
+        mr = np.asarray(PROTOTYPE.field_force(col("current")), dtype=float)
     else:
-        template = rig_network(RigSetup(amplitude=float(amp[0]), frequency=float(freq[0]),
-                                        sai=_sai_for(vals, 0, spec.model)))
-        if "current" in vals:
-            mr = np.asarray(PROTOTYPE.field_force(col("current")), dtype=float)
-        else:
-            mr = col("mr_force")
-        bound = col("friction") + mr
-        res = steady_cycle(template, vary={"x1.amplitude": amp, "x1.frequency": freq,
-                                           "sai.friction.bound": bound}, **common)
+        mr = col("mr_force")
+    vary = {"x1.amplitude": amp, "x1.frequency": freq, "sai.friction.bound": col("friction") + mr}
+    vary.update({key: col(p) for p, key in _STRUCTURAL.items() if p in vals})
+    res = steady_cycle(template, vary=vary, duration=spec.duration, dt=spec.dt,
+                       window=1.0 / freq, reference="x1")
     return {k: np.asarray(res[k], dtype=float if k != "status" else np.int64) for k in RESULTS}
 
 

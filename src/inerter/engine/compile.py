@@ -9,7 +9,7 @@ from .._errors import InerterValueError
 from ..network import GROUND, Damper, ForceElement, Friction, Inerter, Network, Spring
 from . import _kernels as _k
 
-__all__ = ["CompiledSystem", "compile_network"]
+__all__ = ["CompiledSystem", "compile_network", "packed_variants"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,7 +70,7 @@ class CompiledSystem:
         return self.group_sign * share * phi_k[..., g], self.group_sign * modes_k[..., g]
 
     def probe(self, *, force_at: str | None = None, acceleration_of: str | None = None,
-              bounds=None) -> np.ndarray:
+              bounds=None, values=None) -> np.ndarray:
         """A linear probe of the state as the exact kernel reads it: coefficients
         ``[x (nc), v (nc), a (nc), φ (groups), u (actuators)]`` over the coordinates, the
         kernel friction groups and the actuators.
@@ -78,18 +78,22 @@ class CompiledSystem:
         ``force_at=node``: the force the elements exert on ``node`` (as
         :meth:`SimulationResult.transmitted_force`; at ``"ground"`` the load cell);
         ``acceleration_of=node``: that node's acceleration.  ``bounds`` (per friction
-        element, default the network's) sets how a group's force is shared.
+        element, default the network's) sets how a group's force is shared.  ``values``
+        (``{(element, "b" | "c" | "k"): array}``, as :func:`packed_variants`) gives one
+        probe per run, shape ``(runs, n)``, each bitwise that of the rebuilt network.
         """
         from ..network import GROUND as _G
 
         nc = len(self.coords)
-        out = np.zeros(3 * nc + self.n_groups + len(self.actuators))
+        values = values or {}
+        nb = len(next(iter(values.values()))) if values else 1
+        out = np.zeros((nb, 3 * nc + self.n_groups + len(self.actuators)))
         index = {n: k for k, n in enumerate(self.coords)}
         if acceleration_of is not None:
             if acceleration_of not in index:
                 raise InerterValueError(f"unknown node {acceleration_of!r}.")
-            out[2 * nc + index[acceleration_of]] = 1.0
-            return out
+            out[:, 2 * nc + index[acceleration_of]] = 1.0
+            return out if values else out[0]
         node = force_at
         if node != _G and node not in index:
             raise InerterValueError(f"unknown node {node!r}.")
@@ -98,28 +102,31 @@ class CompiledSystem:
 
         def rel(off, el, w):
             if el.i != _G:
-                out[off + index[el.i]] += w
+                out[:, off + index[el.i]] += w
             if el.j != _G:
-                out[off + index[el.j]] -= w
+                out[:, off + index[el.j]] -= w
+
+        def par(el, f):
+            return values.get((el.name, f), getattr(el, f))
 
         for el in self.network.elements.values():
             sgn = (1.0 if el.j == node else 0.0) - (1.0 if el.i == node else 0.0)
             if sgn == 0.0:
                 continue
             if isinstance(el, Spring):
-                rel(0, el, sgn * el.k)
+                rel(0, el, sgn * par(el, "k"))
             elif isinstance(el, Damper):
-                rel(nc, el, sgn * el.c)
+                rel(nc, el, sgn * par(el, "c"))
             elif isinstance(el, Inerter):
-                rel(2 * nc, el, sgn * el.b)
+                rel(2 * nc, el, sgn * par(el, "b"))
             elif isinstance(el, Friction):
                 e = self.friction.index(el.name)
                 g = self.group_of[e]
                 share = bounds[e] / gb[g] if gb[g] > 0 else 0.0
-                out[3 * nc + g] += sgn * self.group_sign[e] * share
+                out[:, 3 * nc + g] += sgn * self.group_sign[e] * share
             elif isinstance(el, ForceElement):
-                out[3 * nc + self.n_groups + self.actuators.index(el.name)] += sgn
-        return out
+                out[:, 3 * nc + self.n_groups + self.actuators.index(el.name)] += sgn
+        return out if values else out[0]
 
     @property
     def coords(self) -> tuple:
@@ -189,6 +196,123 @@ def _same_content(a: tuple, b: tuple) -> bool:
     return True
 
 
+#: the parameter of each element kind that enters a structural matrix (its name in
+#: ``vary``), and that matrix (0, 1, 2: M, C, K)
+_FIELD = {Inerter: ("b", 0), Damper: ("c", 1), Spring: ("k", 2)}
+
+
+def _stamps(net: Network, index: dict, n: int) -> list:
+    """The structural matrices as sums of stamps, in assembly order: ``(matrix, (name,
+    field), value, pattern)``, matrix 0/1/2 for M/C/K.  A node's mass is ``(name,
+    "mass")`` with the node's index as pattern (added on the diagonal), an element's
+    parameter ``(name, field)`` with the outer product of its incidence vector."""
+    out = []
+    for name, node in net.nodes.items():
+        if name != GROUND:
+            out.append((0, (name, "mass"), node.mass, index[name]))
+    for el in net.elements.values():
+        if type(el) in _FIELD:
+            f, which = _FIELD[type(el)]
+            g = _incidence(el, index, n)
+            out.append((which, (el.name, f), getattr(el, f), np.outer(g, g)))
+    return out
+
+
+def _assemble(stamps: list, n: int, values: dict, nb: int):
+    """``M, C, K`` of ``nb`` runs, each ``(nb, n, n)``: the stamps summed in order, each
+    with its values from ``values[(name, field)]`` (an array of ``nb``) or its own.  A
+    run's operations are those of assembling one network, so its matrices are bitwise
+    those of the network built with its values."""
+    MCK = np.zeros((3, nb, n, n))
+    for which, key, value, pat in stamps:
+        v = values.get(key, value)
+        if isinstance(pat, int):
+            MCK[0, :, pat, pat] += v
+        else:
+            MCK[which] += (np.asarray(v)[:, None, None] if np.ndim(v) else v) * pat
+    return MCK[0], MCK[1], MCK[2]
+
+
+def _inverse_mass(M, nf: int, free: tuple, where: str = ""):
+    """``M_ff^-1`` (symmetrised), shape ``(nb, nf, nf)``; a clear error for a free node
+    with no inertance or a singular (not positive definite) ``M_ff``."""
+    Mff = M[:, :nf, :nf]
+    for k, name in enumerate(free):
+        bad = np.flatnonzero(Mff[:, k, k] <= 0.0)
+        if bad.size:
+            run = f"{where} (run {int(bad[0])})" if where else ""
+            raise InerterValueError(
+                f"free node {name!r} has no mass and no inerter{run}: give it a mass, connect "
+                "an inerter, or drive it."
+            )
+    try:
+        np.linalg.cholesky(Mff)
+        Minv = np.linalg.inv(Mff)
+    except np.linalg.LinAlgError:
+        raise InerterValueError(
+            "the free nodes " + ", ".join(repr(f) for f in free) + " have no inertance path "
+            "to ground, a mass or a driven node (singular mass matrix)" + (f"{where}." if where else ".")
+        ) from None
+    return 0.5 * (Minv + np.swapaxes(Minv, 1, 2))
+
+
+def _structural_mats(M, C, K, Minv, nf: int, Gf, Gp, U, FsF) -> list:
+    """The kernel's matrices (indexed by ``I_*``), each stacked over runs."""
+    nb = M.shape[0]
+
+    def each(a):
+        return np.broadcast_to(a, (nb,) + a.shape)
+
+    MinvG = Minv @ Gf
+    mats = [None] * _k.N_MATS
+    mats[_k.I_MINV] = Minv
+    mats[_k.I_CFF] = C[:, :nf, :nf]
+    mats[_k.I_KFF] = K[:, :nf, :nf]
+    mats[_k.I_MFP] = M[:, :nf, nf:]
+    mats[_k.I_CFP] = C[:, :nf, nf:]
+    mats[_k.I_KFP] = K[:, :nf, nf:]
+    mats[_k.I_GF] = each(Gf)
+    mats[_k.I_GP] = each(Gp)
+    mats[_k.I_UF] = each(U[:nf])
+    mats[_k.I_UP] = each(U[nf:])
+    mats[_k.I_MPF] = M[:, nf:, :nf]
+    mats[_k.I_MPP] = M[:, nf:, nf:]
+    mats[_k.I_CPF] = C[:, nf:, :nf]
+    mats[_k.I_CPP] = C[:, nf:, nf:]
+    mats[_k.I_KPF] = K[:, nf:, :nf]
+    mats[_k.I_KPP] = K[:, nf:, nf:]
+    mats[_k.I_MINVG] = MinvG
+    mats[_k.I_DEL] = Gf.T @ MinvG
+    mats[_k.I_FSF] = each(FsF)
+    return mats
+
+
+def packed_variants(sys: CompiledSystem, values: dict):
+    """``(P2, IX2, (M, C, K))`` of runs of ``sys`` whose node masses and element
+    parameters are ``values`` (``{(name, "mass" | "b" | "c" | "k"): array}``, one value per
+    run; the others as in ``sys``).  Row ``r`` is bitwise the ``kdata``/``kindex`` of the
+    network rebuilt with run ``r``'s values, and costs no network: for sweeps of
+    structural parameters."""
+    net = sys.network
+    index = {c: k for k, c in enumerate(sys.coords)}
+    n, nf = len(sys.coords), sys.n_free
+    nb = len(next(iter(values.values())))
+    M, C, K = _assemble(_stamps(net, index, n), n, values, nb)
+    names = ", ".join(f"{a}.{b}" for a, b in values)
+    Minv = _inverse_mass(M, nf, sys.free, where=f" with the values of {names}")
+    mats = _structural_mats(M, C, K, Minv, nf, sys.mats[_k.I_GF], sys.mats[_k.I_GP],
+                            np.concatenate([sys.mats[_k.I_UF], sys.mats[_k.I_UP]]),
+                            sys.mats[_k.I_FSF])
+    IX = sys.kindex
+    P2 = np.tile(sys.kdata, (nb, 1))
+    IX2 = np.tile(IX, (nb, 1))
+    for i, m in enumerate(mats):
+        o = IX[_k.H_OMAT + i]
+        P2[:, o:o + m[0].size] = m.reshape(nb, -1)
+        IX2[:, _k.H_NZ + i] = np.any(m.reshape(nb, -1) != 0, axis=1)
+    return P2, IX2, (M, C, K)
+
+
 def _compile(net: Network) -> CompiledSystem:
     _check_connected(net)
     free = tuple(net.free_nodes())
@@ -197,20 +321,7 @@ def _compile(net: Network) -> CompiledSystem:
     index = {n: k for k, n in enumerate(coords)}
     n = len(coords)
     nf = len(free)
-    M = np.zeros((n, n))
-    C = np.zeros((n, n))
-    K = np.zeros((n, n))
-    for name, node in net.nodes.items():
-        if name != GROUND:
-            M[index[name], index[name]] += node.mass
-    for el in net.elements.values():
-        g = _incidence(el, index, n)
-        if isinstance(el, Inerter):
-            M += el.b * np.outer(g, g)
-        elif isinstance(el, Damper):
-            C += el.c * np.outer(g, g)
-        elif isinstance(el, Spring):
-            K += el.k * np.outer(g, g)
+    M, C, K = (a[0] for a in _assemble(_stamps(net, index, n), n, {}, 1))
     fric = net.elements_of(Friction)
     acts = net.elements_of(ForceElement)
     # parallel friction elements (same two nodes) stick and slip together: one kernel
@@ -229,25 +340,8 @@ def _compile(net: Network) -> CompiledSystem:
     G = np.array([_incidence(e, index, n) for e in leaders]).reshape(len(leaders), n).T
     U = np.array([_incidence(e, index, n) for e in acts]).reshape(len(acts), n).T
 
-    Mff = M[:nf, :nf]
-    for k, name in enumerate(free):
-        if Mff[k, k] <= 0.0:
-            raise InerterValueError(
-                f"free node {name!r} has no mass and no inerter: give it a mass, connect an "
-                "inerter, or drive it."
-            )
-    try:
-        np.linalg.cholesky(Mff)
-        Minv = np.linalg.inv(Mff)
-    except np.linalg.LinAlgError:
-        raise InerterValueError(
-            "the free nodes " + ", ".join(repr(f) for f in free) + " have no inertance path "
-            "to ground, a mass or a driven node (singular mass matrix)."
-        ) from None
-    Minv = 0.5 * (Minv + Minv.T)
+    Minv = _inverse_mass(M[None], nf, free)
     Gf, Gp = G[:nf], G[nf:]
-    MinvG = Minv @ Gf
-    Del = Gf.T @ MinvG
     kin = np.array([1 if np.all(Gf[:, e] == 0) else 0 for e in range(len(leaders))],
                    dtype=np.int64)
 
@@ -277,26 +371,7 @@ def _compile(net: Network) -> CompiledSystem:
     def c2(a):
         return np.ascontiguousarray(a, dtype=np.float64).reshape(a.shape)
 
-    mats = [None] * _k.N_MATS
-    mats[_k.I_MINV] = Minv
-    mats[_k.I_CFF] = C[:nf, :nf]
-    mats[_k.I_KFF] = K[:nf, :nf]
-    mats[_k.I_MFP] = M[:nf, nf:]
-    mats[_k.I_CFP] = C[:nf, nf:]
-    mats[_k.I_KFP] = K[:nf, nf:]
-    mats[_k.I_GF] = Gf
-    mats[_k.I_GP] = Gp
-    mats[_k.I_UF] = U[:nf]
-    mats[_k.I_UP] = U[nf:]
-    mats[_k.I_MPF] = M[nf:, :nf]
-    mats[_k.I_MPP] = M[nf:, nf:]
-    mats[_k.I_CPF] = C[nf:, :nf]
-    mats[_k.I_CPP] = C[nf:, nf:]
-    mats[_k.I_KPF] = K[nf:, :nf]
-    mats[_k.I_KPP] = K[nf:, nf:]
-    mats[_k.I_MINVG] = MinvG
-    mats[_k.I_DEL] = Del
-    mats[_k.I_FSF] = FsF
+    mats = [m[0] for m in _structural_mats(M[None], C[None], K[None], Minv, nf, Gf, Gp, U, FsF)]
     mats = tuple(c2(m) for m in mats)
     src_kind = np.array([s[0] for s in src], dtype=np.int64)
     src_par = c2(np.array([s[1] for s in src]).reshape(len(src), _k.N_SRC_PAR))

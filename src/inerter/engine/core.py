@@ -762,7 +762,10 @@ def steady_cycle(
         Per-run values (arrays of one length): ``"NODE.amplitude"`` [m],
         ``"NODE.frequency"`` [Hz], ``"NODE.phase"`` [rad], ``"NODE.offset"`` [m] of the
         :class:`~inerter.excitation.Sine` that drives ``NODE``; ``"ELEMENT.bound"`` [N]
-        of a friction element.
+        of a friction element; the structural parameters ``"NODE.mass"`` [kg],
+        ``"INERTER.b"`` [kg], ``"DAMPER.c"`` [N s/m], ``"SPRING.k"`` [N/m] (the matrices
+        of each run assembled in the packed arrays, bitwise those of the network rebuilt
+        with its values) and ``"FORCE_ELEMENT.force"`` [N].
 
     Examples
     --------
@@ -834,20 +837,25 @@ _SINE_FIELDS = {"amplitude": 0, "frequency": 1, "phase": 2, "offset": 3}
 
 def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
     """Packed per-run arrays of one system with the values of ``vary`` written in."""
+    from .compile import _FIELD, packed_variants
+
     lengths = {np.size(v) for v in vary.values()}
     if len(lengths) > 1:
         raise InerterValueError("`vary`: every entry must have the same length.")
     nb = lengths.pop() if lengths else 1
     if nb < 1:
         raise InerterValueError("`vary`: the entries are empty.")
-    P2 = np.tile(sys.kdata, (nb, 1))
-    IX2 = np.tile(sys.kindex, (nb, 1))
+    net = sys.network
     B = np.tile(sys.bounds, (nb, 1))
+    U = np.tile(sys.forces, (nb, 1))
+    structural = {}
+    sines = []
     for key, val in vary.items():
         val = np.asarray(val, dtype=float).ravel()
         if not np.all(np.isfinite(val)):
             raise InerterValueError(f"`vary[{key!r}]` has non-finite values.")
         name, _, field_ = str(key).rpartition(".")
+        el = net.elements.get(name)
         if field_ == "bound" and name in sys.friction:
             if np.any(val < 0):
                 raise InerterValueError(f"`vary[{key!r}]`: bounds must be >= 0.")
@@ -858,21 +866,41 @@ def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
                 raise InerterValueError(f"`vary[{key!r}]`: {name!r} is not driven by a Sine.")
             if field_ == "frequency" and np.any(val <= 0):
                 raise InerterValueError(f"`vary[{key!r}]`: frequencies must be > 0.")
-            col = sys.kindex[_k.H_OSPAR] + _k.N_SRC_PAR * p + _SINE_FIELDS[field_]
-            P2[:, col] = 2.0 * math.pi * val if field_ == "frequency" else val
+            sines.append((p, field_, val))
+        elif ((field_ == "mass" and name in net.nodes and name != GROUND)
+              or (el is not None and _FIELD.get(type(el), ("",))[0] == field_)):
+            if np.any(val < 0):
+                raise InerterValueError(f"`vary[{key!r}]`: values must be >= 0.")
+            structural[(name, field_)] = val
+        elif field_ == "force" and name in sys.actuators:
+            U[:, sys.actuators.index(name)] = val
         else:
             raise InerterValueError(
                 f"`vary`: unknown entry {key!r} (use NODE.amplitude|frequency|phase|offset of a "
-                "Sine-driven node, or FRICTION.bound)."
+                "Sine-driven node, NODE.mass, FRICTION.bound, INERTER.b, DAMPER.c, SPRING.k "
+                "or FORCE_ELEMENT.force)."
             )
+    if structural:
+        P2, IX2, _ = packed_variants(sys, structural)
+    else:
+        P2 = np.tile(sys.kdata, (nb, 1))
+        IX2 = np.tile(sys.kindex, (nb, 1))
+    for p, field_, val in sines:
+        col = sys.kindex[_k.H_OSPAR] + _k.N_SRC_PAR * p + _SINE_FIELDS[field_]
+        P2[:, col] = 2.0 * math.pi * val if field_ == "frequency" else val
     onehot = np.zeros((len(sys.friction), sys.n_groups))
     onehot[np.arange(len(sys.friction)), sys.group_of] = 1.0
     bounds2 = B @ onehot
-    uforce2 = np.tile(sys.forces, (nb, 1))
     shared = np.bincount(sys.group_of, minlength=sys.n_groups).max(initial=0) > 1
     acc = sys.probe(acceleration_of=reference)
+    values = {k: v for k, v in structural.items() if k[1] != "mass"}
     if shared:  # a group's force is shared in proportion to the bounds
-        MC2 = np.stack([np.stack([sys.probe(force_at=force_at, bounds=b), acc]) for b in B])
+        MC2 = np.stack([np.stack([sys.probe(force_at=force_at, bounds=b,
+                                            values={k: v[r:r + 1] for k, v in values.items()})
+                                  .reshape(-1), acc]) for r, b in enumerate(B)])
+    elif values:
+        MC2 = np.stack([sys.probe(force_at=force_at, values=values),
+                        np.broadcast_to(acc, (nb, acc.size))], axis=1)
     else:
         MC2 = np.tile(np.stack([sys.probe(force_at=force_at), acc]), (nb, 1, 1))
-    return P2, IX2, bounds2, uforce2, MC2, sys
+    return P2, IX2, bounds2, U, MC2, sys
