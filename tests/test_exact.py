@@ -186,6 +186,28 @@ def test_packed_variants_equal_rebuilt_networks():
     assert IX2[1, ex._k.H_NZ + ex._k.I_CFF] == 0 and IX2[0, ex._k.H_NZ + ex._k.I_CFF] == 1
 
 
+def test_vary_of_node_mass_and_actuator_force_equals_rebuilt_networks():
+    def net(mass, force):
+        n = Network()
+        n.add_node("x1")
+        n.add_node("m", mass=mass)
+        n.add_spring("k", "m", "x1", 400.0)
+        n.add_friction("f", "m", "ground", 2.0)
+        n.add_force_element("u", "m", "ground", force)
+        n.prescribe("x1", Sine(0.02, 1.5))
+        return n
+
+    mass = np.array([1.0, 2.5, 0.7])
+    force = np.array([0.0, 1.5, -0.8])
+    packed = steady_cycle(net(1.0, 0.0), duration=2.0, window=0.5, reference="m",
+                          vary={"m.mass": mass, "u.force": force})
+    listed = steady_cycle([net(a, b) for a, b in zip(mass, force)], duration=2.0, window=0.5,
+                          reference="m")
+    for key in packed:
+        np.testing.assert_array_equal(packed[key], listed[key])
+    assert np.unique(packed["peak_force_N"]).size == 3
+
+
 def test_auto_falls_back_and_exact_refuses_other_sources():
     t = np.linspace(0, 2, 201)
     net = Network()
