@@ -877,7 +877,9 @@ def _dot(row, z, n):
 def _taylor(A, na, ndyn, z0, H, T):
     """``T[k] = (A H)^k z0 / k!``; returns the number of terms K (``z(θH) = Σ_{k<=K}
     T[k] θ^k`` to round-off for θ in [0, 1]) or -1 when not converged in KMAX terms.
-    Row ``KMAX + 1`` of ``T`` is scratch (the largest term of each component)."""
+    Row ``KMAX + 1`` of ``T`` is scratch (the largest term of each component).  The
+    constant part of ``z`` (components ``ndyn ..``) is in ``T[0]`` only: its later rows
+    are left unset, and the readers (:func:`_horner`, :func:`_coeffs`) skip them."""
     big = KMAX + 1
     for c in range(na):
         T[0, c] = z0[c]
@@ -899,8 +901,6 @@ def _taylor(A, na, ndyn, z0, H, T):
                 ok = False
             if at > T[big, r]:
                 T[big, r] = at
-        for r in range(ndyn, na):
-            T[k, r] = 0.0
         if ok:
             ok_run += 1
             if ok_run >= 2 and k >= 4:
@@ -911,31 +911,37 @@ def _taylor(A, na, ndyn, z0, H, T):
 
 
 @njit
-def _horner(T, K, theta, na, out):
+def _horner(T, K, theta, na, nd, out):
     """``out[c] = Σ_k T[k, c] θ^k`` (Horner in each component).  The components go
     side by side, the terms outermost: the same operations per component as one Horner
     chain after another (bitwise), written as independent sums.  (Its arithmetic is not
-    what the event path waits on: holding the sums in registers measured no faster.)"""
-    for c in range(na):
+    what the event path waits on: holding the sums in registers measured no faster.)
+    The constant part (components ``nd ..``, nonzero in ``T[0]`` only) is copied."""
+    for c in range(nd):
         out[c] = T[K, c]
     for i in range(K):
         k = K - 1 - i
-        for c in range(na):
+        for c in range(nd):
             out[c] = out[c] * theta + T[k, c]
+    for c in range(nd, na):
+        out[c] = T[0, c]
 
 
 @njit
-def _coeffs(ROWS, l, s, j, T, K, na, cf):
+def _coeffs(ROWS, l, s, j, T, K, na, nd, cf):
     """``cf[k] = Σ_c R[c] T[k, c]`` for k = 0..K with ``R = ROWS[l, s, j]``: the Taylor
     coefficients of the linear function ``R·z`` on the flow.  Summed over c in order
     (as :func:`_dot`), with the terms innermost so that the K + 1 sums are independent
-    (and no row view is made: a view costs a reference count)."""
+    (and no row view is made: a view costs a reference count).  The constant part of
+    ``z`` (components ``nd ..``) is in ``T[0]`` only, so it adds to ``cf[0]`` only."""
     for k in range(K + 1):
         cf[k] = 0.0
-    for c in range(na):
+    for c in range(nd):
         rc = ROWS[l, s, j, c]
         for k in range(K + 1):
             cf[k] += rc * T[k, c]
+    for c in range(nd, na):
+        cf[0] += ROWS[l, s, j, c] * T[0, c]
 
 
 @njit
@@ -1231,7 +1237,9 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
         th_ev = 2.0
         jmin = 0
         for j in range(2 * ng):
-            _coeffs(ROWS, l, s, ev0 + j, T, K, na, cf)
+            if j & 1 and modes[j >> 1] != 0:
+                continue  # (a slipping element's second row is the constant 1)
+            _coeffs(ROWS, l, s, ev0 + j, T, K, na, ndyn, cf)
             scan = _scan8(cf, K, 1.0, 0)
             if scan[7] < 0.0:  # p(1)
                 th, _ = _root_in_scan(cf, K, scan)
@@ -1243,7 +1251,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
             # not the polynomial): nudge forward until it does
             dth = 2.2e-16 * th_ev
             for _ in range(48):
-                _horner(T, K, th_ev, na, zt)
+                _horner(T, K, th_ev, na, ndyn, zt)
                 g = 0.0
                 for c in range(na):
                     g += ROWS[l, s, ev0 + jmin, c] * zt[c]
@@ -1256,12 +1264,12 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
         if do_met:
             # extrema of the probe force inside this piece
             opr = ev0 + 2 * ng
-            _coeffs(ROWS, l, s, opr, T, K, na, cf)
+            _coeffs(ROWS, l, s, opr, T, K, na, ndyn, cf)
             _poly_peak(cf, K, th_end, met)
         if do_en or do_met:
             # the states at the nodes, then their powers side by side
             for i in range(N_GL):
-                _horner(T, K, GL_X[i] * th_end, na, ZQ[i])
+                _horner(T, K, GL_X[i] * th_end, na, ndyn, ZQ[i])
             if do_en:
                 _powers4(l, s, ZQ, QP, na, pw, 0, 4)
             if do_met:
@@ -1279,7 +1287,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                     met[M_AA] += wq * pw[o + 6]
                     met[M_DISS] += wq * (pw[o] + pw[o + 1])
                     met[M_DUR] += wq
-        _horner(T, K, th_end, na, zt)
+        _horner(T, K, th_end, na, ndyn, zt)
         for c in range(na):
             z[c] = zt[c]
         if th_ev > 1.0:
@@ -1322,10 +1330,10 @@ def _refine_peak(l, s, z0, LAY, AM, ROWS, h, SCR, met):
     if K < 0:
         return
     for j in range(2 * ng):
-        _coeffs(ROWS, l, s, oev + j, T, K, na, cf)
+        _coeffs(ROWS, l, s, oev + j, T, K, na, LAY[L_NDYN], cf)
         if _poly(cf, K, 1.0) < 0.0:
             return
-    _coeffs(ROWS, l, s, oev + 2 * ng, T, K, na, cf)
+    _coeffs(ROWS, l, s, oev + 2 * ng, T, K, na, LAY[L_NDYN], cf)
     _poly_peak(cf, K, 1.0, met)
 
 
