@@ -1246,6 +1246,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                 if th < th_ev:
                     th_ev = th
                     jmin = j
+        at_end = False  # zt holds the state at th_end already
         if th_ev <= 1.0:
             # the state there must show the event itself (the resolution reads the state,
             # not the polynomial): nudge forward until it does
@@ -1256,6 +1257,7 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                 for c in range(na):
                     g += ROWS[l, s, ev0 + jmin, c] * zt[c]
                 if g < 0.0 or th_ev >= 1.0:
+                    at_end = True
                     break
                 th_ev = min(1.0, th_ev + dth)
                 dth *= 2.0
@@ -1287,7 +1289,8 @@ def _interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
                     met[M_AA] += wq * pw[o + 6]
                     met[M_DISS] += wq * (pw[o] + pw[o + 1])
                     met[M_DUR] += wq
-        _horner(T, K, th_end, na, ndyn, zt)
+        if not at_end:
+            _horner(T, K, th_end, na, ndyn, zt)
         for c in range(na):
             z[c] = zt[c]
         if th_ev > 1.0:
