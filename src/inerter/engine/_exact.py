@@ -879,7 +879,16 @@ def _taylor(A, na, ndyn, z0, H, T):
     T[k] θ^k`` to round-off for θ in [0, 1]) or -1 when not converged in KMAX terms.
     Row ``KMAX + 1`` of ``T`` is scratch (the largest term of each component).  The
     constant part of ``z`` (components ``ndyn ..``) is in ``T[0]`` only: its later rows
-    are left unset, and the readers (:func:`_horner`, :func:`_coeffs`) skip them."""
+    are left unset, and the readers (:func:`_horner`, :func:`_coeffs`) skip them.
+    Four dynamic components (one free coordinate and one sine) run at a literal width,
+    so that the loops unroll; the same operations as the general path."""
+    if ndyn == 4:
+        return _taylor_w(A, na, z0, H, T, 4)
+    return _taylor_w(A, na, z0, H, T, ndyn)
+
+
+@njit(inline="always")
+def _taylor_w(A, na, z0, H, T, ndyn):
     big = KMAX + 1
     for c in range(na):
         T[0, c] = z0[c]
@@ -888,12 +897,14 @@ def _taylor(A, na, ndyn, z0, H, T):
     for k in range(1, KMAX + 1):
         ok = True
         fac = H / k
-        # the constant part of z (1, bounds, forces) is in T[0] only
-        nc = na if k == 1 else ndyn
         for r in range(ndyn):
             acc = 0.0
-            for c in range(nc):
-                acc += A[r, c] * T[k - 1, c]
+            if k == 1:  # (the constant part of z: in T[0] only)
+                for c in range(na):
+                    acc += A[r, c] * T[0, c]
+            else:
+                for c in range(ndyn):
+                    acc += A[r, c] * T[k - 1, c]
             t = acc * fac
             T[k, r] = t
             at = abs(t)
@@ -914,9 +925,17 @@ def _taylor(A, na, ndyn, z0, H, T):
 def _horner(T, K, theta, na, nd, out):
     """``out[c] = Σ_k T[k, c] θ^k`` (Horner in each component).  The components go
     side by side, the terms outermost: the same operations per component as one Horner
-    chain after another (bitwise), written as independent sums.  (Its arithmetic is not
-    what the event path waits on: holding the sums in registers measured no faster.)
-    The constant part (components ``nd ..``, nonzero in ``T[0]`` only) is copied."""
+    chain after another (bitwise), written as independent sums.  The constant part
+    (components ``nd ..``, nonzero in ``T[0]`` only) is copied.  Four dynamic
+    components run at a literal width (as :func:`_taylor`)."""
+    if nd == 4:
+        _horner_w(T, K, theta, na, out, 4)
+    else:
+        _horner_w(T, K, theta, na, out, nd)
+
+
+@njit(inline="always")
+def _horner_w(T, K, theta, na, out, nd):
     for c in range(nd):
         out[c] = T[K, c]
     for i in range(K):
