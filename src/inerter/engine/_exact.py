@@ -950,15 +950,25 @@ def _horner_w(T, K, theta, na, out, nd):
 def _coeffs(ROWS, l, s, j, T, K, na, nd, cf):
     """``cf[k] = Σ_c R[c] T[k, c]`` for k = 0..K with ``R = ROWS[l, s, j]``: the Taylor
     coefficients of the linear function ``R·z`` on the flow.  Summed over c in order
-    (as :func:`_dot`), with the terms innermost so that the K + 1 sums are independent
-    (and no row view is made: a view costs a reference count).  The constant part of
-    ``z`` (components ``nd ..``) is in ``T[0]`` only, so it adds to ``cf[0]`` only."""
+    (as :func:`_dot`), one term after another along the rows of ``T`` (the K + 1 sums
+    are independent; no row view is made: a view costs a reference count).  The
+    constant part of ``z`` (components ``nd ..``) is in ``T[0]`` only, so it adds to
+    ``cf[0]`` only.  Four dynamic components run at a literal width (as :func:`_taylor`;
+    with the terms innermost instead, reading ``T`` down its columns, measured 5 %
+    slower on an event step)."""
+    if nd == 4:
+        _coeffs_w(ROWS, l, s, j, T, K, na, cf, 4)
+    else:
+        _coeffs_w(ROWS, l, s, j, T, K, na, cf, nd)
+
+
+@njit(inline="always")
+def _coeffs_w(ROWS, l, s, j, T, K, na, cf, nd):
     for k in range(K + 1):
-        cf[k] = 0.0
-    for c in range(nd):
-        rc = ROWS[l, s, j, c]
-        for k in range(K + 1):
-            cf[k] += rc * T[k, c]
+        acc = 0.0
+        for c in range(nd):
+            acc += ROWS[l, s, j, c] * T[k, c]
+        cf[k] = acc
     for c in range(nd, na):
         cf[0] += ROWS[l, s, j, c] * T[0, c]
 
