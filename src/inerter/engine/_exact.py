@@ -1450,10 +1450,22 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
          out_v, out_a, out_phi, out_mode, out_energy):
     """Whole steps ``i_from .. i_to-1`` (times ``t0 + i·h``): the exact propagator where a
     step has no event, the Taylor path where it has; every ``n_sub``-th step start
-    recorded when ``rec``; energies (``do_en``) as the per-step quadratic forms.  One function, so that the hot loop calls nothing; the
-    constant part of the state is folded in once per mode (:func:`_affine`) and the
-    sine states turn by their 2x2 rotation.  Returns the final slot (-1 on failure,
-    status in ``counters``)."""
+    recorded when ``rec``; energies (``do_en``) as the per-step quadratic forms.  One
+    function, so that the hot loop calls nothing; the constant part of the state is
+    folded in once per mode (:func:`_affine`) and the sine states turn by their 2x2
+    rotation.  Four dynamic components (one free coordinate and one sine: the rig, the
+    isolator) run at a literal width, so that the step's loops unroll (the same
+    operations).  Returns the final slot (-1 on failure, status in ``counters``)."""
+    if ws[0][L_NDYN] == 4:
+        return _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
+                      rec, out_x, out_v, out_a, out_phi, out_mode, out_energy, 4)
+    return _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec,
+                  out_x, out_v, out_a, out_phi, out_mode, out_energy, ws[0][L_NDYN])
+
+
+@njit(inline="always")
+def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec, out_x,
+           out_v, out_a, out_phi, out_mode, out_energy, nd):
     LAY = ws[0]
     HNODE = ws[5]
     PHI = ws[7]
@@ -1461,7 +1473,6 @@ def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, r
     ROWS = ws[9]
     h = ws[10]
     na = LAY[L_NA]
-    nd = LAY[L_NDYN]
     nf = LAY[L_NF]
     ng = LAY[L_NG]
     nt = LAY[L_NT]
