@@ -201,6 +201,14 @@ def _same_content(a: tuple, b: tuple) -> bool:
 _FIELD = {Inerter: ("b", 0), Damper: ("c", 1), Spring: ("k", 2)}
 
 
+def _field_of(el):
+    """``(field, matrix)`` of a structural element (see ``_FIELD``), else None."""
+    for cls, fm in _FIELD.items():
+        if isinstance(el, cls):
+            return fm
+    return None
+
+
 def _stamps(net: Network, index: dict, n: int) -> list:
     """The structural matrices as sums of stamps, in assembly order: ``(matrix, (name,
     field), value, pattern)``, matrix 0/1/2 for M/C/K.  A node's mass is ``(name,
@@ -211,8 +219,9 @@ def _stamps(net: Network, index: dict, n: int) -> list:
         if name != GROUND:
             out.append((0, (name, "mass"), node.mass, index[name]))
     for el in net.elements.values():
-        if type(el) in _FIELD:
-            f, which = _FIELD[type(el)]
+        fm = _field_of(el)
+        if fm is not None:
+            f, which = fm
             g = _incidence(el, index, n)
             out.append((which, (el.name, f), getattr(el, f), np.outer(g, g)))
     return out

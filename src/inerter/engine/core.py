@@ -837,7 +837,7 @@ _SINE_FIELDS = {"amplitude": 0, "frequency": 1, "phase": 2, "offset": 3}
 
 def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
     """Packed per-run arrays of one system with the values of ``vary`` written in."""
-    from .compile import _FIELD, packed_variants
+    from .compile import _field_of, packed_variants
 
     lengths = {np.size(v) for v in vary.values()}
     if len(lengths) > 1:
@@ -868,7 +868,7 @@ def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
                 raise InerterValueError(f"`vary[{key!r}]`: frequencies must be > 0.")
             sines.append((p, field_, val))
         elif ((field_ == "mass" and name in net.nodes and name != GROUND)
-              or (el is not None and _FIELD.get(type(el), ("",))[0] == field_)):
+              or (el is not None and (_field_of(el) or ("",))[0] == field_)):
             if np.any(val < 0):
                 raise InerterValueError(f"`vary[{key!r}]`: values must be >= 0.")
             structural[(name, field_)] = val
