@@ -1883,7 +1883,7 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
         if inwin:
             # quadratures of the lanes inside their window on an event-free step
             for l in range(nl):
-                WIN[l] = 1.0 if (i > i_win[l] and GM[l] >= 0.0) else 0.0
+                WIN[l] = 1.0 if (i > i_win[l]) & (GM[l] >= 0.0) else 0.0
             if ndp == 4:
                 _lanes_quad(WQ, WLQ, KQQ, Z, WIN, ACC, nl, 4)
             elif ndp == 8:
@@ -1894,7 +1894,7 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
                 ACC[4, l] += WIN[l] * h
         nbad = 0
         for l in range(nl):
-            nbad += (GM[l] < 0.0) or (i == i_win[l])
+            nbad += (GM[l] < 0.0) | (i == i_win[l])
         if nbad > 0:
             for l in range(nl):
                 if dead[l] or not ((GM[l] < 0.0) or (i == i_win[l])):
@@ -1942,10 +1942,10 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, MC2, t0, h, n_steps, i_win
             for l in range(nl):
                 f = abs(FV[0, l])
                 FC[l] = f
-                UP[l] = (i - 2 >= i_win[l] and FP[l] >= FPP[l] and FP[l] > f
-                         and FP[l] >= 0.998 * max(PEAK[l], met2[l, M_PEAK]))
-                if i >= i_win[l] and f > PEAK[l]:
-                    PEAK[l] = f
+                # (branch-free: & of the tests, a select for the running maximum)
+                UP[l] = ((i - 2 >= i_win[l]) & (FP[l] >= FPP[l]) & (FP[l] > f)
+                         & (FP[l] >= 0.998 * max(PEAK[l], met2[l, M_PEAK])))
+                PEAK[l] = f if (i >= i_win[l]) & (f > PEAK[l]) else PEAK[l]
             for l in range(nl):
                 if UP[l] and not dead[l]:
                     for c in range(nd, na):
