@@ -164,7 +164,9 @@ def bench_batch(n_batch, t_scipy_run, quick=False):
     # what the events add: the random batch against the same runs stuck (same windows)
     t_w = best_of(lambda: stuck(T_END, 1 / freq[:m]), 3)[0]
     n_ev = out["n_events"].mean() - 1
-    row("  one event (located, resolved, lane reloaded), per core",
+    # (the difference also holds what only slipping runs do: a second mode slot, events
+    # inside the window and their quadratures; the path alone is timed just below)
+    row("  one event, all in (located, resolved, lane reloaded, mode slots), per core",
         f"{(per - t_w / m) / max(n_ev, 1) * cores * 1e6:.2f}", "us",
         f"(random - stuck batch) / {n_ev:.0f} events per run; "
         f"events are {1 - t_w / m / per:.0%} of the batch time")
