@@ -208,6 +208,31 @@ def test_vary_of_node_mass_and_actuator_force_equals_rebuilt_networks():
     assert np.unique(packed["peak_force_N"]).size == 3
 
 
+def test_structural_vary_with_parallel_friction_equals_rebuilt_networks():
+    """Two friction elements acting as one group (the force probes are then made run by
+    run, with each run's bounds): inerter, spring and one bound varied together."""
+    def net(b, k, f1):
+        n = Network()
+        n.add_node("x1")
+        n.add_node("m")
+        n.add_inerter("in", "x1", "m", b)
+        n.add_spring("k", "m", "ground", k)
+        n.add_friction("f1", "m", "ground", f1)
+        n.add_friction("f2", "ground", "m", 0.2)
+        n.prescribe("x1", Sine(0.02, 1.2))
+        return n
+
+    # (bounds below the inertial force: the group slips, so the spring matters)
+    b, k, f1 = np.array([1.0, 2.0, 3.5]), np.array([30.0, 50.0, 80.0]), np.array([0.3, 0.1, 0.6])
+    common = dict(duration=3.0, window=1 / 1.2, reference="x1", force_at="ground")
+    packed = steady_cycle(net(1.0, 30.0, 0.3), vary={"in.b": b, "k.k": k, "f1.bound": f1},
+                          **common)
+    listed = steady_cycle([net(*v) for v in zip(b, k, f1)], **common)
+    for key in packed:
+        np.testing.assert_array_equal(packed[key], listed[key])
+    assert np.all(packed["n_events"] > 2)  # (it slips)
+
+
 def test_auto_falls_back_and_exact_refuses_other_sources():
     t = np.linspace(0, 2, 201)
     net = Network()
