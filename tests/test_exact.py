@@ -174,7 +174,7 @@ def test_packed_variants_equal_rebuilt_networks():
     keys = [("body", "mass"), ("wheel", "mass"), ("tyre_k", "k"), ("k", "k"), ("c", "c"),
             ("sai.inerter", "b")]
     values = {key: runs[:, i] for i, key in enumerate(keys)}
-    P2, IX2, _ = packed_variants(sys_, values)
+    P2, IX2 = packed_variants(sys_, values)
     probes = sys_.probe(force_at="wheel", values={k: v for k, v in values.items()
                                                   if k[1] != "mass"})
     nm = sys_.kindex[ex._k.H_OSPAR]

@@ -297,7 +297,7 @@ def _structural_mats(M, C, K, Minv, nf: int, Gf, Gp, U, FsF) -> list:
 
 
 def packed_variants(sys: CompiledSystem, values: dict):
-    """``(P2, IX2, (M, C, K))`` of runs of ``sys`` whose node masses and element
+    """``(P2, IX2)`` of runs of ``sys`` whose node masses and element
     parameters are ``values`` (``{(name, "mass" | "b" | "c" | "k"): array}``, one value per
     run; the others as in ``sys``).  Row ``r`` is bitwise the ``kdata``/``kindex`` of the
     network rebuilt with run ``r``'s values, and costs no network: for sweeps of
@@ -319,7 +319,7 @@ def packed_variants(sys: CompiledSystem, values: dict):
         o = IX[_k.H_OMAT + i]
         P2[:, o:o + m[0].size] = m.reshape(nb, -1)
         IX2[:, _k.H_NZ + i] = np.any(m.reshape(nb, -1) != 0, axis=1)
-    return P2, IX2, (M, C, K)
+    return P2, IX2
 
 
 def _compile(net: Network) -> CompiledSystem:

@@ -881,7 +881,7 @@ def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
                 "or FORCE_ELEMENT.force)."
             )
     if structural:
-        P2, IX2, _ = packed_variants(sys, structural)
+        P2, IX2 = packed_variants(sys, structural)
     else:
         P2 = np.tile(sys.kdata, (nb, 1))
         IX2 = np.tile(sys.kindex, (nb, 1))
