@@ -26,22 +26,23 @@ _spec.loader.exec_module(bench_rig)
 
 def _collect(n_steps=4000, h=1e-3):
     from inerter import compile_network
-    from inerter.engine import _exact as ex
+    from inerter.engine._exact import layout as exl
+    from inerter.engine._exact import run as exr
     from inerter.engine.core import _exact_workspace
 
     sys_ = compile_network(bench_rig.rig_network())
     ws = _exact_workspace(sys_, h)
-    na, ng = ws[0][ex.L_NA], ws[0][ex.L_NG]
+    na, ng = ws.layout.na, ws.layout.ng
     z = np.zeros(na)
     modes = np.zeros(ng, dtype=np.int64)
     counters = np.zeros(4, dtype=np.int64)
-    s = ex._lane_init(0, z, modes, np.zeros(2 * sys_.n_free), sys_.kernel_bounds(sys_.bounds),
+    s = exr.lane_init(0, z, modes, np.zeros(2 * sys_.n_free), sys_.kernel_bounds(sys_.bounds),
                       np.zeros(len(sys_.actuators)), 0.0, ws, counters)
-    en, met = np.zeros(8), np.zeros(ex.N_MET)
+    en, met = np.zeros(8), np.zeros(exl.N_MET)
     steps = {True: ([], [], [], []), False: ([], [], [], [])}
     for i in range(n_steps):
         z0, m0, s0, c0 = z.copy(), modes.copy(), s, counters[0]
-        s = ex._interval(0, z, modes, s, i * h, (i + 1) * h, ws, en, False, met, False, counters)
+        s = exr.interval(0, z, modes, s, i * h, (i + 1) * h, ws, en, False, met, False, counters)
         for lst, v in zip(steps[bool(counters[0] > c0)], (z0, m0, s0, i * h)):
             lst.append(v)
     return ws, {k: tuple(np.array(a) for a in v) for k, v in steps.items()}
@@ -50,15 +51,16 @@ def _collect(n_steps=4000, h=1e-3):
 def _driver():
     from numba import njit
 
-    from inerter.engine import _exact as ex
+    from inerter.engine._exact import layout as exl
+    from inerter.engine._exact import run as exr
 
     @njit
     def drive(own, Z, M, S, T, h, reps, do_met, call):
-        ws = ex._borrowed(own)  # (as the batch hands it out)
+        ws = exl.borrowed(own)  # (as the batch hands it out)
         z = np.empty(Z.shape[1])
         modes = np.empty(M.shape[1], dtype=np.int64)
         en = np.zeros(8)
-        met = np.zeros(ex.N_MET)
+        met = np.zeros(exl.N_MET)
         counters = np.zeros(4, dtype=np.int64)
         acc = 0.0
         for _ in range(reps):
@@ -68,9 +70,9 @@ def _driver():
                 for c in range(M.shape[1]):
                     modes[c] = M[j, c]
                 if call:
-                    acc += ex._interval(0, z, modes, S[j], T[j], T[j] + h, ws, en, False, met,
+                    acc += exr.interval(0, z, modes, S[j], T[j], T[j] + h, ws, en, False, met,
                                         do_met, counters)
-        own[0][0] = ws[0][0]
+        own.slot_code[0, 0] = ws.slot_code[0, 0]
         return acc
 
     return drive

@@ -81,7 +81,7 @@ def main(argv=None):
     _keep_objects()
     import numba
 
-    from inerter.engine import _exact
+    from inerter.engine._exact import lanes
     from inerter.engine.core import steady_cycle
 
     spec = importlib.util.spec_from_file_location(
@@ -100,7 +100,7 @@ def main(argv=None):
                             vary={"x1.amplitude": amp, "x1.frequency": freq, "mr.bound": bound})
 
     run()
-    engine = next(iter(_exact.sweep_batch.overloads.values())).library._codegen._engine
+    engine = next(iter(lanes.sweep_batch.overloads.values())).library._codegen._engine
     print(f"{write_perf_map(engine)} symbols in /tmp/perf-{os.getpid()}.map", flush=True)
     t = time.perf_counter()
     for _ in range(args.repeat):

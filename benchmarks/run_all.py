@@ -239,7 +239,7 @@ def bench_dask(n_sweep):
         t_in = time.perf_counter() - t
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                           dashboard_address=None) as cluster, Client(cluster) as client:
-            client.run(lambda: __import__("inerter.engine._exact"))  # workers import and load
+            client.run(lambda: __import__("inerter.engine._exact.lanes"))  # workers import and load
             t = time.perf_counter()
             futs = client.map(lambda i: i, range(1000))
             client.gather(futs)

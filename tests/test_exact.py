@@ -9,7 +9,8 @@ import scipy.linalg
 
 from inerter import InerterValueError, Network, RigSetup, SAIModel, Sine, compile_network, simulate
 from inerter import simulate_batch
-from inerter.engine import _exact as ex
+from inerter.engine import _layout as lay_k
+from inerter.engine._exact import layout as exl, run as exr, slots as exs, taylor as ext
 from inerter.engine.core import _exact_workspace, steady_cycle
 from inerter.excitation import Recorded
 from inerter.systems import rig_network
@@ -28,16 +29,16 @@ def test_linear_sdof_is_exact_at_any_step(dt):
 def test_propagator_equals_scipy_expm():
     sys_ = compile_network(rig_network(RigSetup(sai=SAIModel(mr_force=1000.0))))
     ws = _exact_workspace(sys_, 1e-3)
-    z = np.zeros(ws[0][ex.L_NA])
+    z = np.zeros(ws.layout.na)
     modes = np.zeros(1, dtype=np.int64)
     counters = np.zeros(4, dtype=np.int64)
     for m in (0, 1, -1):
         modes[0] = m
-        s = ex._slot(0, ex.mode_code(modes, 1), ws)
-        A, Phi = ws[6][0, s], ws[7][0, s]
+        s = exs.slot(0, exs.mode_code(modes, 1), ws)
+        A, Phi = ws.generator[0, s], ws.propagator[0, s]
         ref = scipy.linalg.expm(A * 1e-3)
         assert np.max(np.abs(Phi - ref) / (np.abs(ref) + 1e-300 + np.abs(ref).max(axis=1, keepdims=True))) < 1e-14
-    assert ex._lane_init(0, z, modes, np.zeros(2), sys_.kernel_bounds(sys_.bounds), np.zeros(0),
+    assert exr.lane_init(0, z, modes, np.zeros(2), sys_.kernel_bounds(sys_.bounds), np.zeros(0),
                          0.0, ws, counters) >= 0
 
 
@@ -177,13 +178,13 @@ def test_packed_variants_equal_rebuilt_networks():
     P2, IX2 = packed_variants(sys_, values)
     probes = sys_.probe(force_at="wheel", values={k: v for k, v in values.items()
                                                   if k[1] != "mass"})
-    nm = sys_.kindex[ex._k.H_OSPAR]
+    nm = sys_.kindex[lay_k.H_OSPAR]
     for r in range(len(runs)):
         ref = compile_network(car(*runs[r]))
         np.testing.assert_array_equal(P2[r, :nm], ref.kdata[:nm])
         np.testing.assert_array_equal(IX2[r], ref.kindex)
         np.testing.assert_array_equal(probes[r], ref.probe(force_at="wheel"))
-    assert IX2[1, ex._k.H_NZ + ex._k.I_CFF] == 0 and IX2[0, ex._k.H_NZ + ex._k.I_CFF] == 1
+    assert IX2[1, lay_k.H_NZ + lay_k.I_CFF] == 0 and IX2[0, lay_k.H_NZ + lay_k.I_CFF] == 1
 
 
 def test_vary_of_node_mass_and_actuator_force_equals_rebuilt_networks():
@@ -314,7 +315,7 @@ def test_reversal_followed_by_a_second_reversal_in_the_same_step(amp, freq, mr):
 
 def _first_negative_float(cf, x):
     """``x`` is the smallest float with ``cf(x) < 0`` just after a root."""
-    poly = ex._poly
+    poly = ext.poly
     return poly(cf, len(cf) - 1, x) < 0.0 <= poly(cf, len(cf) - 1, np.nextafter(x, -1.0))
 
 
@@ -324,7 +325,7 @@ def test_root_finder_exact_zero_on_an_iterate(cf):
     the bracket's low end; the finder once read that as leaving the bracket and fell back
     to bisection, ~60 evaluations per event instead of a handful."""
     cf = np.array(cf)
-    x, n = ex._first_root(cf, len(cf) - 1)
+    x, n = ext.first_root(cf, len(cf) - 1)
     assert _first_negative_float(cf, x)
     assert n <= 6
 
@@ -345,7 +346,7 @@ def test_root_finder_lands_on_the_first_root_in_few_steps():
         else:
             cf = P.polymul([r, -1.0], [rng.uniform(1.001, 3.0), -1.0])
         cf = np.asarray(cf, dtype=float) * rng.uniform(1e-6, 1e6)
-        x, n = ex._first_root(cf, len(cf) - 1)
+        x, n = ext.first_root(cf, len(cf) - 1)
         assert abs(x - r) <= 1e-12, (i, x, r)
         slope = abs(P.polyval(r, P.polyder(cf)))
         if slope * np.spacing(r) > 64 * np.finfo(float).eps * np.sum(np.abs(cf)):
@@ -403,24 +404,24 @@ def test_mirrored_slots_equal_slots_built_directly():
     sticking and slipping elements mix."""
     sys_ = compile_network(_two_element_network())
     assert sys_.n_groups == 2
-    names = {"AM": 6, "PHI": 7, "NODE": 8, "ROWS": 9, "QP": 13, "FNODE": 14}
+    names = ("generator", "propagator", "step_forms", "rows", "power_forms", "node_prop")
     checked = 0
     for code in range(9):
         modes = np.zeros(2, dtype=np.int64)
-        ex._digits(code, 2, modes)
+        exs.digits(code, 2, modes)
         if not modes.any():
             continue
-        mirror = ex.mode_code(-modes, 2)
+        mirror = exs.mode_code(-modes, 2)
         direct = _exact_workspace(sys_, 1e-3)
-        assert ex._slot(0, code, direct) == code
-        ex._nodes(0, code, direct)
+        assert exs.slot(0, code, direct) == code
+        exs.build_step_forms(0, code, direct)
         mirrored = _exact_workspace(sys_, 1e-3)
-        assert ex._slot(0, mirror, mirrored) == mirror
-        ex._nodes(0, mirror, mirrored)
-        assert ex._slot(0, code, mirrored) == code  # (from the mirror)
-        assert mirrored[5][0, code] == direct[5][0, code] != 0  # nodes came along
-        for name, k in names.items():
-            a, b = direct[k][0, code], mirrored[k][0, code]
+        assert exs.slot(0, mirror, mirrored) == mirror
+        exs.build_step_forms(0, mirror, mirrored)
+        assert exs.slot(0, code, mirrored) == code  # (from the mirror)
+        assert mirrored.has_forms[0, code] == direct.has_forms[0, code] != 0  # nodes came along
+        for name in names:
+            a, b = getattr(direct, name)[0, code], getattr(mirrored, name)[0, code]
             assert np.any(a != 0), name
             np.testing.assert_array_equal(b, a, err_msg=f"{name}, mode {modes}")
         checked += 1

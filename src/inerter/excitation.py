@@ -4,7 +4,8 @@ Every signal is a frozen, self-checking dataclass with
 
 * ``evaluate(t)`` → ``(x, v, a)`` arrays: value and its first two time derivatives
   (for a force signal only ``x`` is used);
-* ``_kernel()`` → ``(kind, params, table)``, the flat form the compiled engine reads.
+and nothing else: how the engine encodes each kind for its kernels is the engine's
+business (:mod:`inerter.engine._sources`), so this module imports no engine code.
 
 Units: a displacement signal is in m (so ``v`` in m/s, ``a`` in m/s²); a force signal
 in N.
@@ -25,7 +26,6 @@ from functools import cached_property
 import numpy as np
 
 from ._errors import InerterValueError
-from .engine import _kernels as _k
 
 __all__ = ["Signal", "Constant", "Sine", "Ramp", "MultiSine", "Recorded", "ISO8608_CLASSES",
            "RoadProfile", "iso8608_road", "bump", "step"]
@@ -42,28 +42,8 @@ class Signal:
     """Abstract base of all excitation signals."""
 
     def evaluate(self, t):  # pragma: no cover - abstract
+        """``(x, v, a)`` at the times ``t`` [s] (arrays of the shape of ``t``)."""
         raise NotImplementedError
-
-    def _kernel(self):  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def _vectorised(self, t):
-        kind, par, table = self._kernel()
-        t = np.asarray(t, dtype=float)
-        flat = t.ravel()
-        out = np.empty((3, flat.size))
-        for n, tt in enumerate(flat):
-            out[:, n] = _k.source_eval(kind, par, table, float(tt))
-        return tuple(o.reshape(t.shape) for o in out)
-
-
-def _params(*values) -> np.ndarray:
-    par = np.zeros(_k.N_SRC_PAR)
-    par[: len(values)] = values
-    return par
-
-
-_EMPTY = np.zeros(0)
 
 
 @dataclass(frozen=True)
@@ -78,9 +58,6 @@ class Constant(Signal):
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)
         return np.full(t.shape, float(self.value)), np.zeros(t.shape), np.zeros(t.shape)
-
-    def _kernel(self):
-        return _k.SRC_CONSTANT, _params(self.value), _EMPTY
 
 
 @dataclass(frozen=True)
@@ -129,9 +106,6 @@ class Sine(Signal):
         s = np.sin(arg)
         return self.offset + a * s, a * w * np.cos(arg), -a * w * w * s
 
-    def _kernel(self):
-        return _k.SRC_SINE, _params(self.amplitude, self.omega, self.phase, self.offset), _EMPTY
-
 
 @dataclass(frozen=True)
 class Ramp(Signal):
@@ -147,10 +121,11 @@ class Ramp(Signal):
             _finite(name, getattr(self, name))
 
     def evaluate(self, t):
-        return self._vectorised(t)
-
-    def _kernel(self):
-        return _k.SRC_RAMP, _params(self.x0, self.v0, self.a0, self.t0), _EMPTY
+        t = np.asarray(t, dtype=float)
+        dt = t - self.t0
+        on = dt > 0.0
+        x = np.where(on, self.x0 + self.v0 * dt + 0.5 * self.a0 * dt * dt, self.x0)
+        return x, np.where(on, self.v0 + self.a0 * dt, 0.0), np.where(on, self.a0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -187,10 +162,6 @@ class MultiSine(Signal):
             v = v + amp * w * np.cos(arg)
             a = a - amp * w * w * np.sin(arg)
         return x, v, a
-
-    def _kernel(self):
-        table = np.array([[a, 2 * math.pi * f, p] for a, f, p in self.components]).ravel()
-        return _k.SRC_MULTISINE, _params(0.0, len(self.components), 0.0, self.offset), table
 
 
 @dataclass(frozen=True)
@@ -239,7 +210,7 @@ class Recorded(Signal):
 
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)
-        sp = self._spline
+        sp = self.spline
         inside = (t >= self.time[0]) & (t <= self.time[-1])
         tc = np.clip(t, self.time[0], self.time[-1])
         x = sp(tc)
@@ -248,17 +219,11 @@ class Recorded(Signal):
         return x, v, a
 
     @cached_property
-    def _spline(self):
+    def spline(self):
+        """The interpolating :class:`scipy.interpolate.CubicSpline` (not-a-knot)."""
         from scipy.interpolate import CubicSpline  # (here: a 0.4-s import otherwise)
 
         return CubicSpline(self.time, self.values, bc_type="not-a-knot")
-
-    @cached_property
-    def _table(self):
-        return np.concatenate([self.time, np.ascontiguousarray(self._spline.c).ravel()])
-
-    def _kernel(self):
-        return _k.SRC_SPLINE, _params(0.0, self.time.size - 1), self._table
 
 
 # --------------------------------------------------------------------------- road profiles

@@ -7,7 +7,8 @@ import numpy as np
 
 from .._errors import InerterValueError
 from ..network import GROUND, Damper, ForceElement, Friction, Inerter, Network, Spring
-from . import _kernels as _k
+from . import _layout as _k
+from ._sources import N_SRC_PAR, SRC_MULTISINE, SRC_SPLINE, encode
 
 __all__ = ["CompiledSystem", "compile_network", "packed_variants"]
 
@@ -17,9 +18,9 @@ class CompiledSystem:
     """A network as matrices and index maps (what the kernels read).
 
     Coordinates are ordered free nodes first, then driven nodes.  ``mats`` is the tuple
-    of matrices indexed by the ``I_*`` constants of :mod:`inerter.engine._kernels`;
+    of matrices indexed by the ``I_*`` constants of :mod:`inerter.engine._layout`;
     ``kdata`` and ``kindex`` are the same system packed into the two flat arrays the
-    kernels read (see :func:`inerter.engine._kernels.pack`).
+    kernels read (see :func:`inerter.engine._layout.pack`).
     """
 
     network: Network = field(repr=False)
@@ -360,9 +361,9 @@ def _compile(net: Network) -> CompiledSystem:
 
     def pack(sig):
         nonlocal off
-        kind, par, table = sig._kernel()
+        kind, par, table = encode(sig)
         par = par.copy()
-        if kind in (_k.SRC_SPLINE, _k.SRC_MULTISINE):
+        if kind in (SRC_SPLINE, SRC_MULTISINE):
             par[0] += off
         if table.size:
             tables.append(table)
@@ -383,9 +384,9 @@ def _compile(net: Network) -> CompiledSystem:
     mats = [m[0] for m in _structural_mats(M[None], C[None], K[None], Minv, nf, Gf, Gp, U, FsF)]
     mats = tuple(c2(m) for m in mats)
     src_kind = np.array([s[0] for s in src], dtype=np.int64)
-    src_par = c2(np.array([s[1] for s in src]).reshape(len(src), _k.N_SRC_PAR))
+    src_par = c2(np.array([s[1] for s in src]).reshape(len(src), N_SRC_PAR))
     fsrc_kind = np.array([s[0] for s in fsrc], dtype=np.int64)
-    fsrc_par = c2(np.array([s[1] for s in fsrc]).reshape(len(fsrc), _k.N_SRC_PAR))
+    fsrc_par = c2(np.array([s[1] for s in fsrc]).reshape(len(fsrc), N_SRC_PAR))
     table = c2(table)
     kdata, kindex = _k.pack(mats, src_kind, src_par, fsrc_kind, fsrc_par, table, kin)
     return CompiledSystem(

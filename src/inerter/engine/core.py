@@ -11,7 +11,9 @@ import numpy as np
 
 from .._errors import InerterTypeError, InerterValueError, SimulationError
 from ..network import GROUND, Damper, ForceElement, Friction, Inerter, Network, Spring
-from . import _kernels as _k
+from . import _layout as _k
+from ._layout import Trace
+from ._sources import EXACT_KINDS, N_SRC_PAR, SRC_SINE
 from .compile import CompiledSystem, compile_network
 
 __all__ = [
@@ -304,10 +306,8 @@ def _initial_state(sys: CompiledSystem, x0, v0):
 
 def _exact_unsupported(sys: CompiledSystem) -> str | None:
     """Why the exact propagator cannot take ``sys`` (None when it can)."""
-    from . import _exact as _ex
-
     kinds = set(sys.src_kind.tolist()) | set(sys.fsrc_kind.tolist())
-    if not kinds <= set(_ex.supported_kinds()):
+    if not kinds <= set(EXACT_KINDS):
         return ("method 'exact' needs every source to be a Constant, Sine or MultiSine; "
                 "use 'dop853' for ramps, recorded signals and roads.")
     if np.any(sys.kinematic):
@@ -325,11 +325,11 @@ def _check_exact(sys: CompiledSystem) -> None:
 
 def _exact_workspace(sys: CompiledSystem, h: float):
     """One-lane work arrays of the exact propagator (checked first)."""
-    from . import _exact as _ex
+    from ._exact.layout import workspace
 
     _check_exact(sys)
     MC2 = np.zeros((1, 2, 3 * len(sys.coords) + sys.n_groups + len(sys.actuators)))
-    return _ex.workspace(sys.kdata[None, :].copy(), sys.kindex[None, :].copy(), sys.n_groups,
+    return workspace(sys.kdata[None, :].copy(), sys.kindex[None, :].copy(), sys.n_groups,
                          float(h), MC2)
 
 
@@ -602,14 +602,16 @@ def _segment(sys, tab, ws, kb, uforce, t0, h, i0, i1, substeps, y, mode, outs, c
              probe):
     """Steps ``i0 .. i1-1`` on the Runge-Kutta kernel (``tab``) or the exact one (``ws``)."""
     if tab is None:
-        from . import _exact as _ex
+        from ._exact.run import run_segment
 
-        _ex.run_segment(ws, kb, uforce, float(t0), i0, i1, substeps, y, mode, *outs, counters,
-                        last, *probe)
+        run_segment(ws, kb, uforce, float(t0), i0, i1, substeps, y, mode, Trace(*outs), counters,
+                    last, Trace(*probe))
     else:
+        from ._rk.run import run_segment
+
         A, B, C = tab
-        _k.run_segment(sys.kdata, sys.kindex, kb, uforce, A, B, C, float(t0), h, i0, i1,
-                       substeps, y, mode, *outs, counters, last, *probe)
+        run_segment(sys.kdata, sys.kindex, kb, uforce, A, B, C, float(t0), h, i0, i1,
+                    substeps, y, mode, Trace(*outs), counters, last, Trace(*probe))
 
 
 def _init_modes(sys: CompiledSystem, y, mode, t0):
@@ -709,14 +711,17 @@ def simulate_batch(
               np.zeros((nb, 1, _k.N_ENERGY)))
     start = _time.perf_counter()
     if tab is None:
-        from . import _exact as _ex
+        from ._exact.run import run_batch
 
-        _ex.run_batch(P2, IX2, ng, bounds2, uforce2, float(t0), h, n_out * substeps, substeps,
-                      y2, mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
+        run_batch(P2, IX2, ng, bounds2, uforce2, float(t0), h, n_out * substeps, substeps,
+                  y2, mode2, Trace(X, V, Acc, PHI, MODES, EN), counters, Trace(*probes))
     else:
+        from ._rk.run import run_batch
+
         A, B, C = tab
-        _k.run_batch(P2, IX2, bounds2, uforce2, A, B, C, float(t0), h, n_out * substeps,
-                     substeps, y2, mode2, X, V, Acc, PHI, MODES, EN, counters, *probes)
+        run_batch(P2, IX2, bounds2, uforce2, A, B, C, float(t0), h, n_out * substeps,
+                  substeps, y2, mode2, Trace(X, V, Acc, PHI, MODES, EN), counters,
+                  Trace(*probes))
     wall = (_time.perf_counter() - start) / nb
     t = t0 + dt * np.arange(n_out + 1)
     out = []
@@ -777,7 +782,8 @@ def steady_cycle(
     >>> bool(np.all(out["status"] == 0)), out["peak_force_N"].shape
     (True, (3,))
     """
-    from . import _exact as _ex
+    from ._exact import layout as _ex
+    from ._exact.lanes import sweep_batch
 
     n_out, h = _grid(duration, dt, 1, t0)
     if isinstance(system, (Network, CompiledSystem)):
@@ -814,7 +820,7 @@ def steady_cycle(
                                              (P2, IX2, bounds2, uforce2, MC2, t_win))
     met = np.zeros((nb, _ex.N_MET))
     counters = np.zeros((nb, 4), dtype=np.int64)
-    _ex.sweep_batch(P2, IX2, ref.n_groups, bounds2, uforce2, y02, mode2, MC2, float(t0), h,
+    sweep_batch(P2, IX2, ref.n_groups, bounds2, uforce2, y02, mode2, MC2, float(t0), h,
                     n_out, t_win, met, counters)
     met = met[inv]
     counters = counters[inv]
@@ -862,7 +868,7 @@ def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
             B[:, sys.friction.index(name)] = val
         elif field_ in _SINE_FIELDS and name in sys.driven:
             p = sys.driven.index(name)
-            if sys.src_kind[p] != _k.SRC_SINE:
+            if sys.src_kind[p] != SRC_SINE:
                 raise InerterValueError(f"`vary[{key!r}]`: {name!r} is not driven by a Sine.")
             if field_ == "frequency" and np.any(val <= 0):
                 raise InerterValueError(f"`vary[{key!r}]`: frequencies must be > 0.")
@@ -886,7 +892,7 @@ def _varied(sys: CompiledSystem, vary: Mapping, force_at, reference):
         P2 = np.tile(sys.kdata, (nb, 1))
         IX2 = np.tile(sys.kindex, (nb, 1))
     for p, field_, val in sines:
-        col = sys.kindex[_k.H_OSPAR] + _k.N_SRC_PAR * p + _SINE_FIELDS[field_]
+        col = sys.kindex[_k.H_OSPAR] + N_SRC_PAR * p + _SINE_FIELDS[field_]
         P2[:, col] = 2.0 * math.pi * val if field_ == "frequency" else val
     onehot = np.zeros((len(sys.friction), sys.n_groups))
     onehot[np.arange(len(sys.friction)), sys.group_of] = 1.0

@@ -1,0 +1,507 @@
+"""The exact method's runs: a step at a time, events on the flow, single runs and batches.
+
+A step without event is one product with the mode's propagator ``expm(A h)`` (no
+truncation error).  A step whose end has a negative event function (``s·w`` of a
+slipping group, ``F - |φ|`` of a sticking one) is redone from its start on the Taylor
+polynomial of the flow (:func:`interval`, with :mod:`.taylor`); the first zero is
+located to round-off, the modes are settled there by the Coulomb rule (:func:`resolve`)
+and the rest of the step goes on in the new mode.  Energy quadratures are 4-point
+Gauss-Legendre on the exact flow: per whole step a quadratic form of the start state
+(:func:`~.slots.build_step_forms`), per piece of a step the powers at its nodes.
+
+:func:`run_segment` is the method's segment runner for :func:`inerter.simulate` (the
+same contract as the Runge-Kutta one); :func:`run_batch` runs many, one per thread.
+Numba counts every array argument (a tuple member by member) with atomic increments, so
+the event path's helpers take the arrays they read, and the drivers hand them views
+that hold no reference (:func:`~.layout.borrowed`) while they keep the owners alive.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._coulomb import (CANDIDATE, assign, n_assignments, project, settle, slip_violation,
+                        stick_violation)
+from .._jit import njit, prange
+from .._layout import (H_NF, H_NP, H_NU, I_DEL, I_GF, I_GP, I_MINVG, MAX_EVENTS_PER_STEP,
+                       STATUS_LCP, STATUS_NONFINITE, STATUS_OK, STATUS_ZENO, Trace)
+from .layout import (GL_W, GL_X, M_AA, M_DISS, M_DUR, M_FA, M_PEAK, M_SQ, N_CH, N_GL, N_MET,
+                     S_CF, S_NODES, S_PW, S_T, S_Z, borrowed, fill_state, workspace)
+from .slots import build_step_forms, cached_slot, mode_code, slot
+from .taylor import coeffs, dot, horner, poly, poly_peak, powers4, root_in_scan, scan8, taylor
+
+__all__ = ["interval", "lane_init", "refine_peak", "resolve", "run_batch", "run_segment"]
+
+
+@njit
+def resolve(l, z, modes, ws):
+    """Settle the modes at ``z`` by the Coulomb rule (:mod:`inerter.engine._coulomb`),
+    each candidate assignment read off the rows of its mode slot (built on first use:
+    a later event tries the same modes again).  ``z`` is projected onto the new
+    sticking constraints.  Returns (status, slot)."""
+    lay = ws.layout
+    mats = ws.mats
+    sources = ws.sources
+    slot_code = ws.slot_code
+    rows = ws.rows
+    nf = lay.nf
+    npr = lay.npr
+    ng = lay.ng
+    na = lay.na
+    iF = lay.i_bound
+    nfs = lay.nfs
+    M = mats[l]
+    WR = sources[l, 3 * npr + nfs:3 * npr + nfs + ng]
+    AP = sources[l, 2 * npr:3 * npr]
+    Z = np.empty(ng, dtype=np.int64)
+    S = np.empty(ng, dtype=np.int64)
+    wz = np.empty(ng)
+    nZ = 0
+    for e in range(ng):
+        w = dot(WR[e], z, na)
+        m = settle(w, modes[e], z[iF + e])
+        if m == CANDIDATE:
+            Z[nZ] = e
+            wz[nZ] = w
+            nZ += 1
+        else:
+            modes[e] = m
+    if nZ == 0:
+        mc = mode_code(modes, ng)
+        s = cached_slot(l, mc, lay, slot_code)
+        if s == -2:
+            s = slot(l, mc, ws)
+        return (STATUS_OK if s >= 0 else STATUS_LCP), s
+    project(M[I_DEL], M[I_MINVG], Z, nZ, wz, z, nf, nf)
+    best_code = -1
+    best_viol = np.inf
+    for code in range(n_assignments(nZ)):
+        assign(code, Z, nZ, modes, S)
+        mc = mode_code(modes, ng)
+        sl = cached_slot(l, mc, lay, slot_code)
+        if sl == -2:
+            sl = slot(l, mc, ws)
+        if sl < 0:
+            continue
+        R = rows[l, sl]
+        viol = 0.0
+        for a in range(nZ):
+            e = Z[a]
+            me = modes[e]
+            if me == 0:
+                viol += stick_violation(dot(R[nf + e], z, na), z[iF + e])
+            else:
+                wd = 0.0
+                for i in range(nf):
+                    wd += M[I_GF, i, e] * dot(R[i], z, na)
+                for p in range(npr):
+                    wd += M[I_GP, p, e] * dot(AP[p], z, na)
+                viol += slip_violation(me, wd, M[I_DEL, e, e], z[iF + e])
+        if viol == 0.0:
+            return STATUS_OK, sl
+        if viol < best_viol:
+            best_viol = viol
+            best_code = code
+    assign(best_code if best_code >= 0 else 0, Z, nZ, modes, S)
+    return STATUS_LCP, slot(l, mode_code(modes, ng), ws)
+
+
+@njit
+def interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
+    """Advance ``z`` from ``t_a`` to ``t_b`` on the exact flow, locating events and
+    resolving modes; quadratures into ``en`` (energies) / ``met`` (probe integrals) when
+    asked.  Returns the slot of the final mode (-1 on failure, status in counters)."""
+    lay = ws.layout
+    generator = ws.generator
+    rows = ws.rows
+    scratch = ws.scratch
+    power_forms = ws.power_forms
+    nf = lay.nf
+    npr = lay.npr
+    ng = lay.ng
+    na = lay.na
+    ndyn = lay.ndyn
+    ev0 = nf + ng + npr
+    nev = 0
+    t = t_a
+    zt = scratch[0, S_Z]
+    pw = scratch[0, S_PW]
+    cf = scratch[0, S_CF]
+    ZQ = scratch[0, S_NODES:S_T]
+    T = scratch[0, S_T:]
+    while t < t_b:
+        H = t_b - t
+        whole = True
+        K = taylor(generator[l, s], na, ndyn, z, H, T)
+        halvings = 0
+        while K < 0:
+            H *= 0.5
+            whole = False
+            halvings += 1
+            if halvings > 60:
+                counters[2] = STATUS_NONFINITE
+                return -1
+            K = taylor(generator[l, s], na, ndyn, z, H, T)
+        counters[1] += 1
+        # earliest event in this piece (loops written out: no array views in here)
+        th_ev = 2.0
+        jmin = 0
+        for j in range(2 * ng):
+            if j & 1 and modes[j >> 1] != 0:
+                continue  # (a slipping element's second row is the constant 1)
+            coeffs(rows, l, s, ev0 + j, T, K, na, ndyn, cf)
+            scan = scan8(cf, K, 1.0, 0)
+            if scan[7] < 0.0:  # p(1)
+                th, _ = root_in_scan(cf, K, scan)
+                if th < th_ev:
+                    th_ev = th
+                    jmin = j
+        at_end = False  # zt holds the state at th_end already
+        if th_ev <= 1.0:
+            # the state there must show the event itself (the resolution reads the state,
+            # not the polynomial): nudge forward until it does
+            dth = 2.2e-16 * th_ev
+            for _ in range(48):
+                horner(T, K, th_ev, na, ndyn, zt)
+                g = 0.0
+                for c in range(na):
+                    g += rows[l, s, ev0 + jmin, c] * zt[c]
+                if g < 0.0 or th_ev >= 1.0:
+                    at_end = True
+                    break
+                th_ev = min(1.0, th_ev + dth)
+                dth *= 2.0
+        th_end = th_ev if th_ev <= 1.0 else 1.0
+        dur = th_end * H
+        if do_met:
+            # extrema of the probe force inside this piece
+            opr = ev0 + 2 * ng
+            coeffs(rows, l, s, opr, T, K, na, ndyn, cf)
+            poly_peak(cf, K, th_end, met)
+        if do_en or do_met:
+            # the states at the nodes, then their powers side by side
+            for i in range(N_GL):
+                horner(T, K, GL_X[i] * th_end, na, ndyn, ZQ[i])
+            if do_en:
+                powers4(l, s, ZQ, power_forms, na, pw, 0, 4)
+            if do_met:
+                powers4(l, s, ZQ, power_forms, na, pw, 0, 2)  # (no actuator or input work)
+                powers4(l, s, ZQ, power_forms, na, pw, 4, N_CH)
+            for i in range(N_GL):
+                wq = GL_W[i] * dur
+                o = i * N_CH
+                if do_en:
+                    for q in range(4):
+                        en[q] += wq * pw[o + q]
+                if do_met:
+                    met[M_SQ] += wq * pw[o + 4]
+                    met[M_FA] += wq * pw[o + 5]
+                    met[M_AA] += wq * pw[o + 6]
+                    met[M_DISS] += wq * (pw[o] + pw[o + 1])
+                    met[M_DUR] += wq
+        if not at_end:
+            horner(T, K, th_end, na, ndyn, zt)
+        for c in range(na):
+            z[c] = zt[c]
+        if th_ev > 1.0:
+            t = t_b if whole else t + H
+            continue
+        t = t + dur
+        nev += 1
+        counters[0] += 1
+        if nev > MAX_EVENTS_PER_STEP:
+            counters[2] = STATUS_ZENO
+            return -1
+        st, s = resolve(l, z, modes, ws)
+        if st != STATUS_OK:
+            counters[2] = st
+            if s < 0:
+                return -1
+        if do_met:
+            probe_peak(l, s, z, rows, lay, met)
+    return s
+
+
+@njit
+def probe_peak(l, s, z, rows, lay, met):
+    """|F| of the probe at the state ``z`` into the running peak ``met[M_PEAK]``."""
+    o = lay.nf + lay.ng + lay.npr + 2 * lay.ng
+    F = abs(dot(rows[l, s, o], z, lay.na))
+    if F > met[M_PEAK]:
+        met[M_PEAK] = F
+
+
+@njit
+def refine_peak(l, s, z0, lay, generator, rows, h, scratch, met):
+    """Largest |F| of the probe on the exact flow over one step from ``z0`` in slot
+    ``s`` (skipped when the step has an event: the event points are sampled anyway)."""
+    na = lay.na
+    ng = lay.ng
+    oev = lay.nf + ng + lay.npr
+    T = scratch[0, S_T:]
+    cf = scratch[0, S_CF]
+    K = taylor(generator[l, s], na, lay.ndyn, z0, h, T)
+    if K < 0:
+        return
+    for j in range(2 * ng):
+        coeffs(rows, l, s, oev + j, T, K, na, lay.ndyn, cf)
+        if poly(cf, K, 1.0) < 0.0:
+            return
+    coeffs(rows, l, s, oev + 2 * ng, T, K, na, lay.ndyn, cf)
+    poly_peak(cf, K, 1.0, met)
+
+
+@njit
+def affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, do_q):
+    """What the constant part of ``z`` (1, bounds, forces: fixed between events and
+    segments) contributes to a step of slot ``s``: offsets of the propagated rows
+    ``B``, of the event functions ``GC``, and the linear ``WL`` and constant ``KQ``
+    parts of the channels' quadratic forms (when ``do_q``).  Returns the probe
+    force's constant part."""
+    na = lay.na
+    nd = lay.ndyn
+    ng = lay.ng
+    oev = lay.nf + ng + lay.npr
+    Fm = propagator[l, s]
+    Rm = rows[l, s]
+    for r in range(nd):
+        acc = 0.0
+        for c in range(nd, na):
+            acc += Fm[r, c] * z[c]
+        B[r] = acc
+    for j in range(2 * ng):
+        acc = 0.0
+        for c in range(nd, na):
+            acc += Rm[oev + j, c] * z[c]
+        GC[j] = acc
+    if do_q:
+        W = step_forms[l, s]
+        for q in range(N_CH):
+            kq = 0.0
+            for r in range(na):
+                acc = 0.0
+                for c in range(nd, na):
+                    acc += W[q, r, c] * z[c]
+                if r < nd:
+                    WL[q, r] = 2.0 * acc
+                else:
+                    kq += z[r] * acc
+            KQ[q] = kq
+    acc = 0.0
+    for c in range(nd, na):
+        acc += Rm[oev + 2 * ng, c] * z[c]
+    return acc
+
+
+@njit
+def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec, out):
+    """Whole steps ``i_from .. i_to-1`` (times ``t0 + i·h``): the exact propagator where a
+    step has no event, the Taylor path where it has; every ``n_sub``-th step start
+    recorded into the trace ``out`` when ``rec``; energies (``do_en``) as the per-step
+    quadratic forms.  One function, so that the hot loop calls nothing; the constant part
+    of the state is folded in once per mode (:func:`affine`) and the sine states turn by their 2x2
+    rotation.  Four dynamic components (one free coordinate and one sine: the rig, the
+    isolator) run at a literal width, so that the step's loops unroll (the same
+    operations).  Returns the final slot (-1 on failure, status in ``counters``)."""
+    if ws.layout.ndyn == 4:
+        return _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
+                      rec, out, 4)
+    return _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec,
+                  out, ws.layout.ndyn)
+
+
+@njit(inline="always")
+def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec, out,
+           nd):
+    lay = ws.layout
+    has_forms = ws.has_forms
+    propagator = ws.propagator
+    step_forms = ws.step_forms
+    rows = ws.rows
+    h = ws.h
+    na = lay.na
+    nf = lay.nf
+    ng = lay.ng
+    nt = lay.nt
+    iT = lay.i_trig
+    nx = 2 * nf
+    oev = nf + ng + lay.npr
+    quad = do_en
+    nev = 2 * ng
+    B = np.zeros(nd)
+    GC = np.zeros(max(nev, 1))
+    WL = np.zeros((N_CH, nd))
+    KQ = np.zeros(N_CH)
+    met = np.zeros(N_MET)
+    act = np.zeros(N_CH, dtype=np.bool_)
+    if quad:
+        build_step_forms(l, s, ws)
+    Fm = propagator[l, s]
+    Rm = rows[l, s]
+    Wm = step_forms[l, s]
+    affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, quad)
+    mask = has_forms[l, s] >> 1
+    for q in range(4):
+        act[q] = ((mask >> q) & 1) == 1
+    for i in range(i_from, i_to):
+        if rec and i % n_sub == 0:
+            k = i // n_sub
+            for j in range(nf):
+                out.x[k, j] = z[j]
+                out.v[k, j] = z[nf + j]
+                acc = 0.0
+                for c in range(na):
+                    acc += Rm[j, c] * z[c]
+                out.a[k, j] = acc
+            for e in range(ng):
+                acc = 0.0
+                for c in range(na):
+                    acc += Rm[nf + e, c] * z[c]
+                out.phi[k, e] = acc
+                out.mode[k, e] = modes[e]
+            for q in range(4):
+                out.energy[k, q] = en[q]
+        for r in range(nx):
+            acc = 0.0
+            for c in range(nd):
+                acc += Fm[r, c] * z[c]
+            zn[r] = acc + B[r]
+        for k in range(nt):
+            a = iT + 2 * k
+            sa = z[a]
+            ca = z[a + 1]
+            zn[a] = Fm[a, a] * sa + Fm[a, a + 1] * ca
+            zn[a + 1] = Fm[a + 1, a] * sa + Fm[a + 1, a + 1] * ca
+        g = np.inf
+        for j in range(nev):
+            acc = 0.0
+            for c in range(nd):
+                acc += Rm[oev + j, c] * zn[c]
+            acc += GC[j]
+            if acc < g:
+                g = acc
+        if g >= 0.0:
+            counters[1] += 1
+            if quad:
+                for q in range(4):
+                    if act[q]:
+                        tot = 0.0
+                        for r in range(nd):
+                            acc = 0.0
+                            for c in range(nd):
+                                acc += Wm[q, r, c] * z[c]
+                            tot += z[r] * (acc + WL[q, r])
+                        en[q] += tot + KQ[q]
+            for c in range(nd):
+                z[c] = zn[c]
+        else:
+            s = interval(l, z, modes, s, t0 + i * h, t0 + (i + 1) * h, ws, en, do_en, met,
+                         False, counters)
+            if s < 0:
+                return s
+            if quad:
+                build_step_forms(l, s, ws)
+            Fm = propagator[l, s]
+            Rm = rows[l, s]
+            Wm = step_forms[l, s]
+            affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, quad)
+            mask = has_forms[l, s] >> 1
+            for q in range(4):
+                act[q] = ((mask >> q) & 1) == 1
+        for j in range(nx):
+            if not np.isfinite(z[j]):
+                counters[2] = STATUS_NONFINITE
+                return -1
+    return s
+
+
+@njit
+def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out, counters,
+                record_last, probe):
+    """As :func:`inerter.engine._rk.run.run_segment` (the same state ``y``, modes, traces
+    ``out`` and ``probe`` and counters), on the exact propagator.  ``ws`` is a one-lane
+    :class:`~.layout.Workspace`; the step is the workspace's."""
+    ws = borrowed(ws)  # (the argument lives for the call)
+    lay = ws.layout
+    h = ws.h
+    nf = lay.nf
+    na = lay.na
+    l = 0
+    z = np.zeros(na)
+    zn = np.zeros(na)
+    fill_state(l, z, y, bounds, uforce, t_start + i0 * h, ws)
+    en = np.zeros(4)
+    for q in range(4):
+        en[q] = y[2 * nf + q]
+    st, s = resolve(l, z, mode, ws)
+    if st != STATUS_OK:
+        counters[2] = st
+    if s >= 0:
+        s = _run(l, z, zn, mode, s, i0, i1, t_start, ws, en, True, counters, n_sub, True, out)
+    for j in range(2 * nf):
+        y[j] = z[j]
+    for q in range(4):
+        y[2 * nf + q] = en[q]
+    if s < 0 or counters[2] == STATUS_ZENO or counters[2] == STATUS_NONFINITE:
+        return
+    _record_row(0, l, s, z, mode, en, ws, probe)
+    if record_last and i1 % n_sub == 0:
+        _record_row(i1 // n_sub, l, s, z, mode, en, ws, out)
+
+
+@njit
+def _record_row(k, l, s, z, modes, en, ws, out):
+    """Row ``k`` of the trace ``out`` from the state ``z`` in slot ``s``."""
+    lay = ws.layout
+    rows = ws.rows
+    nf = lay.nf
+    ng = lay.ng
+    na = lay.na
+    R = rows[l, s]
+    for j in range(nf):
+        out.x[k, j] = z[j]
+        out.v[k, j] = z[nf + j]
+        out.a[k, j] = dot(R[j], z, na)
+    for e in range(ng):
+        out.phi[k, e] = dot(R[nf + e], z, na)
+        out.mode[k, e] = modes[e]
+    for q in range(4):
+        out.energy[k, q] = en[q]
+
+
+@njit
+def lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
+    """Lane ``l``'s augmented state at ``t0`` into ``z``, its modes settled; returns the
+    slot (-1 on failure)."""
+    lay = ws.layout
+    fill_state(l, z, y0, bounds, uforce, t0, ws)
+    # an element not yet given a mode slips in the direction of its relative velocity
+    # (0: at rest, settled by the resolution), as simulate() starts its runs
+    npr = lay.npr
+    o = 3 * npr + lay.nfs
+    sources = ws.sources
+    for e in range(lay.ng):
+        if modes[e] == 0:
+            w = dot(sources[l, o + e], z, z.shape[0])
+            modes[e] = 1 if w > 0.0 else (-1 if w < 0.0 else 0)
+    st, s = resolve(l, z, modes, ws)
+    if st != STATUS_OK:
+        counters[2] = st
+    return s
+
+
+@njit(parallel=True)
+def run_batch(P2, IX2, ng, bounds2, uforce2, t_start, h, n_steps, n_sub, y2, mode2, out3,
+              counters2, probe3):
+    """:func:`run_segment` over many runs of one structure, one per thread slot (row
+    ``r`` of every argument, and of the traces ``out3`` and ``probe3``, is run ``r``)."""
+    nb = y2.shape[0]
+    i0 = n_steps - n_steps
+    last = n_steps >= i0
+    for r in prange(nb):
+        MC = np.zeros((1, 2, 3 * (IX2[r, H_NF] + IX2[r, H_NP]) + ng + IX2[r, H_NU]))
+        ws = workspace(P2[r:r + 1], IX2[r:r + 1], ng, h, MC)
+        run_segment(ws, bounds2[r], uforce2[r], t_start, i0, n_steps, n_sub, y2[r], mode2[r],
+                    Trace(out3.x[r], out3.v[r], out3.a[r], out3.phi[r], out3.mode[r],
+                          out3.energy[r]), counters2[r], last,
+                    Trace(probe3.x[r], probe3.v[r], probe3.a[r], probe3.phi[r], probe3.mode[r],
+                          probe3.energy[r]))
