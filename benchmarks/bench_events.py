@@ -28,10 +28,10 @@ def _collect(n_steps=4000, h=1e-3):
     from inerter import compile_network
     from inerter.engine._exact import layout as exl
     from inerter.engine._exact import run as exr
-    from inerter.engine.core import _exact_workspace
+    from inerter.engine.solvers import Exact
 
     sys_ = compile_network(bench_rig.rig_network())
-    ws = _exact_workspace(sys_, h)
+    ws = Exact().workspace(sys_, h)
     na, ng = ws.layout.na, ws.layout.ng
     z = np.zeros(na)
     modes = np.zeros(ng, dtype=np.int64)

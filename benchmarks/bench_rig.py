@@ -14,7 +14,6 @@ Usage: ``python benchmarks/bench_rig.py [--repeat N] [--no-compile]``
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import subprocess
 import sys
@@ -25,12 +24,8 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-spec = importlib.util.spec_from_file_location("scipy_reference", HERE / "scipy_reference.py")
-ref_mod = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(ref_mod)
-spec = importlib.util.spec_from_file_location("opensees_reference", HERE / "opensees_reference.py")
-ops_mod = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(ops_mod)
+from inerter.testing import scipy_reference as ref_mod  # noqa: E402
+from inerter.testing import opensees_reference as ops_mod  # noqa: E402
 #: OpenSees settings compared (step [s], ElasticPP stick stiffness [N/m]): the usual
 #: 1 ms with a stiff stick, and the most accurate this rig converges at in well under a
 #: second (a stiffer stick needs a finer step for Newton to converge)

@@ -16,7 +16,6 @@ Quote the ratios, not the seconds.  Usage: ``python benchmarks/bench_systems.py`
 """
 from __future__ import annotations
 
-import importlib.util
 import math
 import time
 from pathlib import Path
@@ -25,12 +24,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 HERE = Path(__file__).resolve().parent
-spec = importlib.util.spec_from_file_location("scipy_reference", HERE / "scipy_reference.py")
-ref = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(ref)
-spec = importlib.util.spec_from_file_location("opensees_reference", HERE / "opensees_reference.py")
-ops_ref = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(ops_ref)
+from inerter.testing import scipy_reference as ref  # noqa: E402
+from inerter.testing import opensees_reference as ops_ref  # noqa: E402
 
 
 def timed(fn, repeat=3):
@@ -138,7 +133,6 @@ def bench_tracking():
 
 def bench_identification():
     from inerter.identify import fit_rig, identify_friction, synthesize_record
-    from inerter.io import Record
     from inerter.systems import SAIModel
 
     slow = synthesize_record(SAIModel(friction=310.0), amplitude=0.01, frequency=0.1, cycles=4,

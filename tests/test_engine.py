@@ -2,12 +2,11 @@
 event-driven scipy solver, energy balance, batch = loop, and equivalences."""
 from __future__ import annotations
 
-import importlib.util
-import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from oracles import base_excited_sdof, sdof_closed_form
 
 from inerter import (
     InerterValueError,
@@ -25,40 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _load_reference():
-    spec = importlib.util.spec_from_file_location("scipy_reference", ROOT / "benchmarks" / "scipy_reference.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    from inerter.testing import scipy_reference
 
-
-def base_excited_sdof(m=2.0, c=8.0, k=2.0e4, amp=0.01, f=3.0, b=0.0):
-    """Mass on spring + damper (+ inerter b to the base) over a sine-driven base."""
-    net = Network()
-    net.add_node("base")
-    net.add_node("m", mass=m)
-    net.add_spring("k", "m", "base", k)
-    net.add_damper("c", "m", "base", c)
-    if b:
-        net.add_inerter("b", "m", "base", b)
-    net.prescribe("base", Sine(amplitude=amp, frequency=f))
-    return net
-
-
-def sdof_closed_form(t, m=2.0, c=8.0, k=2.0e4, amp=0.01, f=3.0, b=0.0):
-    """Exact response from rest: (m+b) x'' + c x' + k x = b ab + c vb + k xb, xb = A sin wt."""
-    w = 2 * math.pi * f
-    M = m + b
-    Fhat = amp * (c * w - 1j * k + b * w * w * 1j)  # b*ab = -b A w^2 sin = Re(i b A w^2 e^{iwt})
-    Z = Fhat / (k - M * w * w + 1j * c * w)
-    zp = np.real(Z * np.exp(1j * w * t))
-    zp0 = np.real(Z)
-    vp0 = np.real(1j * w * Z)
-    wn = math.sqrt(k / M)
-    zeta = c / (2 * math.sqrt(k * M))
-    wd = wn * math.sqrt(1 - zeta**2)
-    C1 = -zp0
-    C2 = (-vp0 + zeta * wn * C1) / wd
-    return zp + np.exp(-zeta * wn * t) * (C1 * np.cos(wd * t) + C2 * np.sin(wd * t))
+    return scipy_reference
 
 
 @pytest.mark.parametrize("b", [0.0, 1.5])

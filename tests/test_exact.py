@@ -6,15 +6,26 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg
+from oracles import base_excited_sdof, sdof_closed_form
 
-from inerter import InerterValueError, Network, RigSetup, SAIModel, Sine, compile_network, simulate
-from inerter import simulate_batch
+from inerter import (
+    InerterValueError,
+    Network,
+    RigSetup,
+    SAIModel,
+    Sine,
+    compile_network,
+    simulate,
+    simulate_batch,
+)
 from inerter.engine import _layout as lay_k
-from inerter.engine._exact import layout as exl, run as exr, slots as exs, taylor as ext
-from inerter.engine.core import _exact_workspace, steady_cycle
+from inerter.engine._exact import run as exr
+from inerter.engine._exact import slots as exs
+from inerter.engine._exact import taylor as ext
+from inerter.engine.core import steady_cycle
+from inerter.engine.solvers import Exact
 from inerter.excitation import Recorded
 from inerter.systems import rig_network
-from tests.test_engine import base_excited_sdof, sdof_closed_form
 
 
 @pytest.mark.parametrize("dt", [1e-3, 2e-2])
@@ -28,7 +39,7 @@ def test_linear_sdof_is_exact_at_any_step(dt):
 
 def test_propagator_equals_scipy_expm():
     sys_ = compile_network(rig_network(RigSetup(sai=SAIModel(mr_force=1000.0))))
-    ws = _exact_workspace(sys_, 1e-3)
+    ws = Exact().workspace(sys_, 1e-3)
     z = np.zeros(ws.layout.na)
     modes = np.zeros(1, dtype=np.int64)
     counters = np.zeros(4, dtype=np.int64)
@@ -412,10 +423,10 @@ def test_mirrored_slots_equal_slots_built_directly():
         if not modes.any():
             continue
         mirror = exs.mode_code(-modes, 2)
-        direct = _exact_workspace(sys_, 1e-3)
+        direct = Exact().workspace(sys_, 1e-3)
         assert exs.slot(0, code, direct) == code
         exs.build_step_forms(0, code, direct)
-        mirrored = _exact_workspace(sys_, 1e-3)
+        mirrored = Exact().workspace(sys_, 1e-3)
         assert exs.slot(0, mirror, mirrored) == mirror
         exs.build_step_forms(0, mirror, mirrored)
         assert exs.slot(0, code, mirrored) == code  # (from the mirror)

@@ -1,10 +1,8 @@
 """Identification: parameter recovery from synthetic records, bad input, fit files."""
 from __future__ import annotations
 
-import importlib.util
 import json
 from dataclasses import replace
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -92,9 +90,7 @@ def test_joint_fit_recovers_the_truth(synthetic_records):
 
 @pytest.mark.slow
 def test_joint_fit_on_records_from_the_independent_solver():
-    spec = importlib.util.spec_from_file_location("ref", ROOT / "benchmarks" / "scipy_reference.py")
-    ref = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(ref)
+    from inerter.testing import scipy_reference as ref
     rng = np.random.default_rng(5)
     recs = []
     for k, (c, f) in enumerate(CASES):

@@ -11,7 +11,6 @@ import pytest
 
 from inerter import InerterValueError, SAIModel
 from inerter.analysis import frequency_response, harmonic_amplitude, stepped_sine, transfer_function
-from inerter.excitation import Recorded
 from inerter.structures import GroundMotion, ShearFrame, kanai_tajimi, read_ground_motion, run_frame
 from inerter.systems import IsolatorSetup, isolator_network, run_isolator
 
@@ -66,13 +65,8 @@ def test_conventional_sdof_against_chopra():
 
 
 def _reference():
-    import importlib.util
-    from pathlib import Path
 
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "scipy_reference.py"
-    spec = importlib.util.spec_from_file_location("scipy_reference", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    from inerter.testing import scipy_reference as mod
     return mod
 
 

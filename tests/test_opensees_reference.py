@@ -1,4 +1,4 @@
-"""OpenSees as an independent solver (benchmarks/opensees_reference.py), where it imports.
+"""OpenSees as an independent solver (inerter.testing.opensees_reference), where it imports.
 
 OpenSees regularises the stick (friction as a stiff ``ElasticPP`` branch), so it cannot
 agree with the exact stick-slip solution to round-off; what it must do is converge to it
@@ -9,16 +9,14 @@ system BLAS and LAPACK).
 """
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "opensees_reference.py"
-_spec = importlib.util.spec_from_file_location("opensees_reference", _PATH)
-osr = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(osr)
+from inerter.testing import opensees_reference as osr  # noqa: E402  (imports no other inerter module)
+
+_PATH = Path(osr.__file__)
 
 
 def test_module_is_independent_of_inerter_package():

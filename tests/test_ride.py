@@ -5,7 +5,6 @@ import json
 import math
 import subprocess
 import sys
-from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -144,8 +143,15 @@ def test_coil_lag_in_ride():
     from inerter.device import PROTOTYPE
 
     drive = CoilDrive(PROTOTYPE)
-    res = run_ride(QuarterCar(), controller="skyhook", duration=2.0, drive=drive)
-    assert drive.current <= PROTOTYPE.coil.max_current
+    a = run_ride(QuarterCar(), controller="skyhook", duration=2.0, drive=drive)
+    log = a.result.controller_log
+    cur, cmd = log["current_A"], log["current_command_A"]
+    assert np.all((cur >= 0) & (cur <= PROTOTYPE.coil.max_current))
+    assert np.max(np.abs(cur - cmd)) > 0.05 * PROTOTYPE.coil.max_current  # it lags
+    # the drive keeps no state: a second run with the same object is the same run
+    b = run_ride(QuarterCar(), controller="skyhook", duration=2.0, drive=drive)
+    np.testing.assert_array_equal(b.result.controller_log["current_A"], cur)
+    np.testing.assert_array_equal(b.result.x, a.result.x)
 
 
 def test_skyhook_improves_comfort_over_passive_sai():

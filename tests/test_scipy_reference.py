@@ -1,8 +1,7 @@
-"""Self-checks of the independent SciPy reference solver (benchmarks/scipy_reference.py)."""
+"""Self-checks of the independent SciPy reference solver (inerter.testing.scipy_reference)."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 
@@ -10,10 +9,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "scipy_reference.py"
-_spec = importlib.util.spec_from_file_location("scipy_reference", _PATH)
-sr = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(sr)
+from inerter.testing import scipy_reference as sr  # noqa: E402  (imports no other inerter module)
+
+_PATH = Path(sr.__file__)
 
 RIG = dict(amplitude=0.02, frequency=1.0, inertance=600.0, stiffness=5.5e6, damping=7000.0)
 T_END = 10.0

@@ -13,7 +13,8 @@ from ._errors import InerterError, InerterTypeError, InerterValueError, Simulati
 from .excitation import Constant, MultiSine, Ramp, Recorded, Sine
 from .network import GROUND, Network
 from .engine.compile import CompiledSystem, compile_network
-from .engine.core import Measurement, SimulationResult, simulate, simulate_batch, steady_cycle
+from .engine.core import (Exact, Measurement, RungeKutta, SimulationResult, Status,
+                          SteadyCycleResult, simulate, simulate_batch, steady_cycle)
 from .fluid import MRF_132DG, CarlsonFluid, TabulatedFluid
 from .coil import Coil
 from .device import PROTOTYPE, SAIDevice
@@ -27,5 +28,5 @@ __all__ = [
     "Network", "PROTOTYPE", "Ramp", "Recorded", "RigResult", "RigSetup", "SAIDevice",
     "SAIModel", "SimulationError", "SimulationResult", "Sine", "TabulatedFluid",
     "compile_network", "rig_network", "run_rig", "sai_network", "simulate", "simulate_batch",
-    "steady_cycle",
+    "steady_cycle", "Exact", "RungeKutta", "Status", "SteadyCycleResult",
 ]

@@ -11,7 +11,7 @@ and the MR force follows the current.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -70,33 +70,30 @@ class Target:
 class CoilDrive:
     """Current command → MR force through the coil's lag and the device chain.
 
-    ``step(force_command, dt)`` converts the wanted field force to a current command
-    (clipped to ``[0, max_current]``), advances the current exactly over one held
-    sample, and returns the MR force to hold over that sample: the device chain's force
-    at the current of the interval's midpoint (second-order accurate in the sample
-    period against a continuously varying bound).
+    ``step(force_command, dt, current)`` converts the wanted field force to a current
+    command (clipped to ``[0, max_current]``), advances the coil's ``current`` [A] exactly
+    over one held sample, and returns the MR force to hold over that sample (the device
+    chain's force at the current of the interval's midpoint: second-order accurate in
+    the sample period against a continuously varying bound), the command, that midpoint
+    current and the current at the end of the sample.  The drive holds no state: the
+    current is the caller's (a controller keeps it in the run's ``memory``), so one
+    drive serves many runs.
     """
 
     device: SAIDevice
-    current: float = 0.0
 
-    def step(self, force_command: float, dt: float) -> tuple[float, float, float]:
+    def step(self, force_command: float, dt: float,
+             current: float = 0.0) -> tuple[float, float, float, float]:
         coil = self.device.coil
         fmax = float(self.device.field_force(coil.max_current))
         cmd = float(self.device.current_for_force(min(max(force_command, 0.0), fmax), clip=True))
-        mid = float(coil.step_current(self.current, cmd, 0.5 * dt))
-        self.current = float(coil.step_current(self.current, cmd, dt))
-        return float(self.device.field_force(mid)), cmd, mid
+        mid = float(coil.step_current(current, cmd, 0.5 * dt))
+        end = float(coil.step_current(current, cmd, dt))
+        return float(self.device.field_force(mid)), cmd, mid, end
 
 
 def _sign(v: float) -> float:
     return 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
-
-
-def _new_history():
-    return {k: [] for k in ("time_s", "target_inertance_kg", "desired_force_N", "mr_need_N",
-                            "mr_command_N", "mr_force_N", "compensator_force_N",
-                            "current_command_A", "current_A")}
 
 
 @dataclass
@@ -109,7 +106,13 @@ class SemiActive:
     ``u ∈ [0, F_max]`` in that same direction only.  So ``u = clip(T_d·sgn(Δv) − f, 0,
     F_max)``: where the law asks for a force along the motion (active), ``u = 0``.
     Through a coil (``drive``), ``u`` becomes a current command that the current follows
-    with the coil's lag.
+    with the coil's lag (its current kept in the run's ``m.memory["current_A"]``).
+
+    Each sample is recorded in the run's ``controller_log``: ``target_inertance_kg``,
+    ``desired_force_N``, ``mr_need_N`` (the MR force the law asks for, before clipping),
+    ``mr_command_N``, ``mr_force_N`` (held), ``compensator_force_N``,
+    ``current_command_A`` and ``current_A`` (NaN without a coil).  The law itself keeps
+    no run state, so one object serves many runs.
 
     Parameters
     ----------
@@ -132,7 +135,6 @@ class SemiActive:
     f_max: float = 4000.0
     drive: CoilDrive | None = None
     sample_period: float = 1e-3
-    history: dict = field(default_factory=_new_history, repr=False)
 
     def __post_init__(self):
         for name in ("friction", "f_max", "sample_period"):
@@ -157,23 +159,17 @@ class SemiActive:
         extra = t_d * sgn - self.friction if sgn else 0.0
         u_cmd = min(max(extra, 0.0), self.f_max)
         if self.drive is not None:
-            u, icmd, icur = self.drive.step(u_cmd, self.sample_period)
+            u, icmd, icur, m.memory["current_A"] = self.drive.step(
+                u_cmd, self.sample_period, m.memory.get("current_A", 0.0))
             u = min(u, self.f_max)
         else:
             u, icmd, icur = u_cmd, float("nan"), float("nan")
         out = {self.mr_element: self.friction + u}
         more, fcom = self.extra_commands(m, u, sgn)
         out.update(more)
-        h = self.history
-        h["time_s"].append(m.t)
-        h["target_inertance_kg"].append(self.target(m.t))
-        h["desired_force_N"].append(t_d)
-        h["mr_need_N"].append(extra)
-        h["mr_command_N"].append(u_cmd)
-        h["mr_force_N"].append(u)
-        h["compensator_force_N"].append(fcom)
-        h["current_command_A"].append(icmd)
-        h["current_A"].append(icur)
+        m.record(target_inertance_kg=self.target(m.t), desired_force_N=t_d, mr_need_N=extra,
+                 mr_command_N=u_cmd, mr_force_N=u, compensator_force_N=fcom,
+                 current_command_A=icmd, current_A=icur)
         return out
 
 

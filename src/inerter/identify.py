@@ -253,8 +253,7 @@ def _json_default(o):
 
 
 def _simulate_record(rec: Record, kin: Kinematics, sai: SAIModel, dt: float):
-    net = rig_network(RigSetup(sai=sai))
-    net.prescribed["x1"] = kin.signal
+    net = rig_network(RigSetup(sai=sai), drive=kin.signal)
     t0 = float(rec.time[0])
     n = int(math.ceil((rec.time[-1] - t0) / dt)) + 1
     res = simulate(net, duration=n * dt, dt=dt, t0=t0)
@@ -441,8 +440,7 @@ def synthesize_record(
     if harmonic_distortion:
         comps.append((harmonic_distortion * amplitude, 3 * frequency, 0.4))
     exc = MultiSine(components=tuple(comps))
-    net = rig_network(RigSetup(amplitude=amplitude, frequency=frequency, sai=sai))
-    net.prescribed["x1"] = exc
+    net = rig_network(RigSetup(amplitude=amplitude, frequency=frequency, sai=sai), drive=exc)
     dt_fine = 2.5e-4
     total = start + cycles / frequency
     n = int(math.ceil(total / dt_fine))

@@ -189,11 +189,16 @@ class Network:
         """An independent copy."""
         return copy.deepcopy(self)
 
-    def __getstate__(self):
-        # the compiled system cached by compile_network is rebuilt on demand, not copied
-        state = dict(self.__dict__)
-        state.pop("_compiled", None)
-        return state
+    def snapshot(self) -> "Network":
+        """A copy sharing the (immutable) nodes, elements and signals: what the network is
+        now, unaffected by later changes to this one (cheap; no deep copy)."""
+        out = Network.__new__(Network)
+        out.nodes = dict(self.nodes)
+        out.elements = dict(self.elements)
+        out.prescribed = dict(self.prescribed)
+        out.forces = dict(self.forces)
+        out.terminals = self.terminals
+        return out
 
     def add_node(self, name: str, mass: float = 0.0) -> None:
         """Add a node with a lumped ``mass`` [kg] (0 for a massless node)."""

@@ -170,12 +170,16 @@ class RigSetup:
         return Sine(amplitude=self.amplitude, frequency=self.frequency)
 
 
-def rig_network(setup: RigSetup) -> Network:
-    """The rig as a network: node ``x1`` driven, the SAI from ``x1`` to ground."""
+def rig_network(setup: RigSetup, drive=None) -> Network:
+    """The rig as a network: node ``x1`` driven, the SAI from ``x1`` to ground.
+
+    ``drive``: the displacement signal of ``x1`` [m] (any
+    :class:`~inerter.excitation.Signal`, e.g. a measured record's); default the setup's
+    sine."""
     net = Network()
     net.add_node("x1")
     net.insert(sai_network(setup.sai), {"a": "x1", "b": GROUND}, prefix="sai")
-    net.prescribe("x1", setup.excitation)
+    net.prescribe("x1", setup.excitation if drive is None else drive)
     return net
 
 
@@ -434,7 +438,7 @@ def run_track(setup: TrackSetup | None = None, *, duration: float = 10.0, dt: fl
         sample_period=setup.sample_period,
     )
     res = simulate(track_network(setup), duration=duration, dt=dt, controller=ctrl, **kwargs)
-    return TrackResult(setup, res, ctrl.history)
+    return TrackResult(setup, res, res.controller_log)
 
 
 # ------------------------------------------------------------------ SDOF isolation
@@ -555,4 +559,4 @@ def run_isolator(setup: IsolatorSetup | None = None, *, duration: float = 20.0,
             compensator="compensator" if setup.compensator else None, f_max=setup.f_max,
             compensator_max=setup.compensator_max, sample_period=setup.sample_period)
     res = simulate(isolator_network(setup), duration=duration, dt=dt, controller=ctrl)
-    return IsolatorResult(setup, res, ctrl.history if ctrl else None)
+    return IsolatorResult(setup, res, res.controller_log if ctrl else None)

@@ -1,6 +1,8 @@
 """Compile a :class:`~inerter.network.Network` into the flat arrays of the engine."""
 from __future__ import annotations
 
+import weakref
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -169,12 +171,18 @@ def compile_network(net: Network) -> CompiledSystem:
     if not isinstance(net, Network):
         raise InerterValueError(f"expected a Network, got {type(net).__name__}.")
     key = _content(net)
-    held = getattr(net, "_compiled", None)
+    held = _CACHE.get(net)
     if held is not None and _same_content(held[0], key):
         return held[1]
-    out = _compile(net)
-    net._compiled = (key, out)
+    out = _compile(net.snapshot())
+    _CACHE[net] = (key, out)
     return out
+
+
+#: network -> (its content when compiled, the compiled system).  Weak keys: the cache
+#: holds no network alive and writes nothing into one; the compiled system keeps its
+#: own snapshot of the network (so a later change to ``net`` cannot reach it).
+_CACHE: "weakref.WeakKeyDictionary[Network, tuple]" = weakref.WeakKeyDictionary()
 
 
 def _content(net: Network) -> tuple:

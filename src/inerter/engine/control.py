@@ -1,0 +1,146 @@
+"""Controllers in the loop: what the engine asks of a controller, what it gives it at
+each sample (:class:`Measurement`), and how a command reaches the packed run.
+
+A controller keeps no run history: what it must remember from one sample to the next
+goes into ``m.memory`` (one dict per run) and what it wants returned goes through
+``m.record(...)`` into the run's ``SimulationResult.controller_log``.  One controller
+object can therefore serve any number of runs, one after another or side by side.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Protocol
+
+import numpy as np
+
+from .._errors import InerterTypeError, InerterValueError
+from ..network import GROUND
+from .compile import CompiledSystem
+
+__all__ = ["Controller", "Measurement"]
+
+
+class Controller(Protocol):
+    """What the engine needs of a controller.
+
+    ``sample_period`` [s] is a multiple of the engine's internal step; at ``t0`` and then
+    every period the engine calls ``controller(measurement)`` and holds what it returns
+    (zero-order hold) until the next sample: a mapping from element names to values, a
+    friction element's ``bound`` [N] or a force element's ``force`` [N].
+    """
+
+    sample_period: float
+
+    def __call__(self, m: "Measurement") -> Mapping[str, float]: ...
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """The state of the network at a controller sample (what sensors could report).
+
+    ``memory`` is the run's own scratch dict (empty at ``t0``, the same object at every
+    sample of the run): a controller's internal state (a filter, a coil current) lives
+    there, not in the controller.  :meth:`record` appends a row to the run's log.
+    """
+
+    t: float
+    _index: dict = field(repr=False)
+    _x: np.ndarray = field(repr=False)
+    _v: np.ndarray = field(repr=False)
+    _a: np.ndarray = field(repr=False)
+    _friction: tuple = field(repr=False, default=())  # (system, kernel phi, kernel modes, bounds)
+    actuator_force: dict = field(default_factory=dict)
+    memory: dict = field(default_factory=dict, repr=False, compare=False)
+    _log: dict = field(default_factory=dict, repr=False, compare=False)
+    _memo: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def friction_force(self) -> dict:
+        """Force of each friction element [N] (tension, see :mod:`inerter.network`)."""
+        if "friction" not in self._memo:
+            if self._friction:
+                sys, phi, modes, bounds = self._friction
+                vals = sys.split(phi, modes, bounds)[0]
+                self._memo["friction"] = dict(zip(sys.friction, map(float, vals)))
+            else:
+                self._memo["friction"] = {}
+        return self._memo["friction"]
+
+    def _get(self, arr, node):
+        if node == GROUND:
+            return 0.0
+        try:
+            return float(arr[self._index[node]])
+        except KeyError:
+            raise InerterValueError(f"unknown node {node!r}.") from None
+
+    def x(self, node: str) -> float:
+        """Displacement of ``node`` [m]."""
+        return self._get(self._x, node)
+
+    def v(self, node: str) -> float:
+        """Velocity of ``node`` [m/s]."""
+        return self._get(self._v, node)
+
+    def a(self, node: str) -> float:
+        """Acceleration of ``node`` [m/s²]."""
+        return self._get(self._a, node)
+
+    def relative(self, i: str, j: str) -> tuple[float, float, float]:
+        """Relative displacement, velocity and acceleration ``(i − j)``."""
+        key = (i, j)
+        out = self._memo.get(key)
+        if out is None:
+            out = (self.x(i) - self.x(j), self.v(i) - self.v(j), self.a(i) - self.a(j))
+            self._memo[key] = out
+        return out
+
+    def record(self, **values: float) -> None:
+        """Append one row to the run's controller log: ``time_s`` (this sample) and
+        ``values`` (name -> number; use unit suffixes, e.g. ``current_A``)."""
+        log = self._log
+        log.setdefault("time_s", []).append(self.t)
+        for k, v in values.items():
+            log.setdefault(k, []).append(v)
+
+
+def apply_command(sys: CompiledSystem, command, bounds, uforce) -> None:
+    """Write a controller's ``command`` (element name -> value) into ``bounds`` and
+    ``uforce`` (one run's friction bounds and actuator forces)."""
+    if command is None:
+        return
+    if not isinstance(command, Mapping):
+        raise InerterTypeError("a controller must return a mapping of element name -> value.")
+    for name, val in command.items():
+        val = float(val)
+        if not math.isfinite(val):
+            raise InerterValueError(f"controller set {name!r} to a non-finite value {val!r}.")
+        if name in sys.friction:
+            if val < 0:
+                raise InerterValueError(f"controller set bound of {name!r} negative: {val!r}.")
+            bounds[sys.friction.index(name)] = val
+        elif name in sys.actuators:
+            uforce[sys.actuators.index(name)] = val
+        else:
+            raise InerterValueError(
+                f"controller set {name!r}, which is neither a friction nor a force element."
+            )
+
+
+def sample_segments(controller, h: float, n_steps: int) -> list[tuple[int, int]]:
+    """The internal steps ``[(i0, i1), ...]`` between controller samples (one segment
+    without a controller), the sample period checked against the step ``h``."""
+    if controller is None:
+        return [(0, n_steps)]
+    period = getattr(controller, "sample_period", None)
+    if not isinstance(period, (int, float)) or not period > 0:
+        raise InerterValueError(f"controller `sample_period` must be positive, got {period!r}.")
+    m = period / h
+    if abs(m - round(m)) > 1e-6 * max(1.0, m):
+        raise InerterValueError(
+            f"controller `sample_period` ({period}) must be a multiple of the internal step "
+            f"({h})."
+        )
+    m = int(round(m))
+    return [(i, min(i + m, n_steps)) for i in range(0, n_steps, m)]

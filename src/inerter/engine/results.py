@@ -1,0 +1,320 @@
+"""What a run returns: :class:`SimulationResult` (time series), :class:`SteadyCycleResult`
+(steady-state measures of many runs) and the per-run :class:`Status`."""
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from .._errors import InerterValueError
+from ..network import GROUND, Damper, ForceElement, Friction, Inerter, Spring
+from . import _layout as _k
+from .compile import CompiledSystem
+
+__all__ = ["STATUS_MESSAGES", "SimulationResult", "Status", "SteadyCycleResult"]
+
+
+class Status(enum.IntEnum):
+    """How a run ended (a batch reports one per run instead of raising)."""
+
+    OK = _k.STATUS_OK
+    ZENO = _k.STATUS_ZENO
+    LCP = _k.STATUS_LCP
+    NONFINITE = _k.STATUS_NONFINITE
+
+    @property
+    def message(self) -> str:
+        return STATUS_MESSAGES[self]
+
+    @property
+    def failed(self) -> bool:
+        """The run stopped early (its outputs after the failure are zeros)."""
+        return self in (Status.ZENO, Status.NONFINITE)
+
+
+STATUS_MESSAGES = {
+    Status.OK: "ok",
+    Status.ZENO: f"more than {_k.MAX_EVENTS_PER_STEP} events in one step (Zeno behaviour?)",
+    Status.LCP: "no exactly consistent stick/slip assignment at an event (redundant friction "
+    "elements?); the least violating one was used",
+    Status.NONFINITE: "the state became NaN or infinite (unstable network or step too large)",
+}
+
+
+def _status(code) -> Status | int:
+    try:
+        return Status(int(code))
+    except ValueError:
+        return int(code)
+
+
+@dataclass(eq=False)
+class SimulationResult:
+    """Time series of one run (python-control's ``TimeResponseData`` in spirit).
+
+    Attributes
+    ----------
+    time : ndarray (n,)
+        Output times [s].
+    coords : tuple of str
+        Node names, the columns of ``x``, ``v``, ``a``.
+    x, v, a : ndarray (n, ncoords)
+        Node displacements [m], velocities [m/s], accelerations [m/s²].
+    forces : dict of ndarray
+        Every element's tension [N] (force on its ``j`` node; see :mod:`inerter.network`).
+    friction : tuple of str
+        Friction elements, the columns of ``modes`` and ``bounds``.
+    modes : ndarray (n, nfriction) of int8
+        Friction elements' modes: +1 / −1 slipping with that sign, 0 sticking.
+    bounds : ndarray (n, nfriction)
+        Friction bounds in force at each output time [N].
+    energy : dict of ndarray
+        Cumulative ``damping_J``, ``friction_J``, ``actuators_J`` (absorbed), ``input_J``
+        (work of the sources), ``stored_J`` (kinetic + inertance + spring energy, minus its
+        initial value) and ``balance_J`` (input − stored − dissipated: zero up to
+        integration error).
+    n_events, n_steps : int
+        Mode switches located; steps taken (whole steps plus the pieces of steps
+        split by events).
+    status : Status
+        ``Status.OK`` when the run succeeded (``message`` says what went wrong otherwise).
+    wall_time : float
+        Seconds the run took (a batch's share per run).
+    controller_log : dict of ndarray
+        What the controller recorded with :meth:`Measurement.record
+        <inerter.engine.control.Measurement.record>`, one row per call: ``time_s`` and each
+        recorded name (empty without a controller).
+    """
+
+    time: np.ndarray
+    coords: tuple
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    forces: dict
+    friction: tuple
+    modes: np.ndarray
+    bounds: np.ndarray
+    energy: dict
+    n_events: int
+    n_steps: int
+    status: Status
+    wall_time: float
+    system: CompiledSystem = field(repr=False)
+    controller_log: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def message(self) -> str:
+        return STATUS_MESSAGES.get(self.status, "unknown status")
+
+    @property
+    def success(self) -> bool:
+        return self.status == Status.OK
+
+    def _col(self, node):
+        if node == GROUND:
+            return None
+        try:
+            return self.coords.index(node)
+        except ValueError:
+            raise InerterValueError(f"unknown node {node!r}.") from None
+
+    def node(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Displacement, velocity, acceleration of one node."""
+        k = self._col(name)
+        if k is None:
+            z = np.zeros_like(self.time)
+            return z, z, z
+        return self.x[:, k], self.v[:, k], self.a[:, k]
+
+    def relative(self, i: str, j: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Relative displacement, velocity and acceleration ``i − j``."""
+        xi, vi, ai = self.node(i)
+        xj, vj, aj = self.node(j)
+        return xi - xj, vi - vj, ai - aj
+
+    def transmitted_force(self, node: str = GROUND) -> np.ndarray:
+        """Force the elements exert on ``node`` [N] (at the ground: the load cell)."""
+        total = np.zeros_like(self.time)
+        for el in self.system.network.elements.values():
+            if el.j == node:
+                total = total + self.forces[el.name]
+            if el.i == node:
+                total = total - self.forces[el.name]
+        return total
+
+    def mode(self, element: str) -> np.ndarray:
+        """Mode history of one friction element."""
+        try:
+            return self.modes[:, self.friction.index(element)]
+        except ValueError:
+            raise InerterValueError(f"{element!r} is not a friction element.") from None
+
+    def to_pandas(self):
+        """A :class:`pandas.DataFrame` indexed by ``time_s`` with units in the column names."""
+        import pandas as pd
+
+        cols = {}
+        for k, n in enumerate(self.coords):
+            cols[f"{n}_m"] = self.x[:, k]
+            cols[f"{n}_velocity_m_s"] = self.v[:, k]
+            cols[f"{n}_acceleration_m_s2"] = self.a[:, k]
+        for name, f in self.forces.items():
+            cols[f"{name}_force_N"] = f
+        for k, n in enumerate(self.friction):
+            cols[f"{n}_mode"] = self.modes[:, k]
+        for name, e in self.energy.items():
+            cols[f"energy_{name}"] = e
+        return pd.DataFrame(cols, index=pd.Index(self.time, name="time_s"))
+
+
+def _quadratic(z, Q):
+    """``einsum("ti,ij,tj->t", z, Q, z)``, term by term in einsum's order (so bitwise the
+    same), skipping zero entries of ``Q``: several times faster for small networks."""
+    acc = np.zeros(z.shape[0])
+    for i, j in zip(*np.nonzero(Q)):
+        acc = acc + z[:, i] * Q[i, j] * z[:, j]
+    return acc
+
+
+def _driven_kinematics(sys: CompiledSystem, t):
+    net = sys.network
+    out = [net.prescribed[d].evaluate(t) for d in sys.driven]
+    if not out:
+        z = np.zeros((t.size, 0))
+        return z, z, z
+    return tuple(np.column_stack([o[i] for o in out]) for i in range(3))
+
+
+def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> SimulationResult:
+    """A :class:`SimulationResult` from a kernel's :class:`~._layout.Trace` of free-node
+    states: the driven nodes' kinematics, every element's force and the energies added."""
+    PHI, MODES = sys.split(trace.phi, trace.mode, BOUNDS)
+    EN = trace.energy
+    xd, vd, ad = _driven_kinematics(sys, t)
+    x = np.hstack([trace.x, xd])
+    v = np.hstack([trace.v, vd])
+    a = np.hstack([trace.a, ad])
+    index = {n: k for k, n in enumerate(sys.coords)}
+
+    def rel(arr, el):
+        r = np.zeros(t.size)
+        if el.i != GROUND:
+            r = r + arr[:, index[el.i]]
+        if el.j != GROUND:
+            r = r - arr[:, index[el.j]]
+        return r
+
+    forces = {}
+    for el in sys.network.elements.values():
+        if isinstance(el, Spring):
+            forces[el.name] = el.k * rel(x, el)
+        elif isinstance(el, Damper):
+            forces[el.name] = el.c * rel(v, el)
+        elif isinstance(el, Inerter):
+            forces[el.name] = el.b * rel(a, el)
+        elif isinstance(el, Friction):
+            forces[el.name] = PHI[:, sys.friction.index(el.name)].copy()
+        elif isinstance(el, ForceElement):
+            forces[el.name] = UHIST[:, sys.actuators.index(el.name)].copy()
+    with np.errstate(over="ignore", invalid="ignore"):  # (a diverged run: its status says so)
+        stored = 0.5 * _quadratic(v, sys.M) + 0.5 * _quadratic(x, sys.K)
+        stored = stored - stored[0]
+    energy = {
+        "damping_J": EN[:, 0].copy(),
+        "friction_J": EN[:, 1].copy(),
+        "actuators_J": EN[:, 2].copy(),
+        "input_J": EN[:, 3].copy(),
+        "stored_J": stored,
+    }
+    with np.errstate(over="ignore", invalid="ignore"):
+        energy["balance_J"] = energy["input_J"] - stored - EN[:, 0] - EN[:, 1] - EN[:, 2]
+    return SimulationResult(
+        time=t, coords=sys.coords, x=x, v=v, a=a, forces=forces, friction=sys.friction,
+        modes=MODES.astype(np.int8), bounds=BOUNDS, energy=energy,
+        n_events=int(counters[0]), n_steps=int(counters[1]), status=_status(counters[2]),
+        wall_time=wall, system=sys,
+        controller_log={k: np.asarray(v) for k, v in (log or {}).items()},
+    )
+
+
+@dataclass(eq=False)
+class SteadyCycleResult:
+    """Steady-state measures of many runs over their last window (one entry per run).
+
+    Attributes
+    ----------
+    peak_force_N : ndarray
+        Largest |F| on the exact flow in the window [N].
+    rms_force_N : ndarray
+        RMS of F over the window [N].
+    dissipated_energy_J : ndarray
+        Work of the dampers and friction elements in the window [J].
+    equivalent_inertance_kg : ndarray
+        Least-squares ``F ≈ b·a``, i.e. ``∫F·a / ∫a²`` [kg] (NaN where ``a`` vanishes).
+    status : ndarray of int
+        Per-run :class:`Status` codes (0: ok).
+    n_events : ndarray of int
+        Mode switches located.
+    n_peak_refinements : ndarray of int
+        Peaks refined on the exact flow beyond the step's probe.
+
+    It reads like the mapping it replaces (``out["peak_force_N"]``, ``out.keys()``) and
+    converts with :meth:`to_pandas` and :meth:`to_xarray`.
+    """
+
+    peak_force_N: np.ndarray
+    rms_force_N: np.ndarray
+    dissipated_energy_J: np.ndarray
+    equivalent_inertance_kg: np.ndarray
+    status: np.ndarray
+    n_events: np.ndarray
+    n_peak_refinements: np.ndarray
+
+    def keys(self) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(self))
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key not in self.keys():
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __iter__(self):
+        return iter(self.keys())
+
+    def __len__(self) -> int:
+        return len(self.keys())
+
+    def items(self):
+        return [(k, getattr(self, k)) for k in self.keys()]
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.status.size)
+
+    @property
+    def failed(self) -> np.ndarray:
+        """Runs that stopped early (their measures are not to be used)."""
+        return np.isin(self.status, [Status.ZENO, Status.NONFINITE])
+
+    def messages(self) -> list[str]:
+        """Each run's status in words."""
+        return [STATUS_MESSAGES.get(_status(s), "unknown status") for s in self.status]
+
+    def to_pandas(self):
+        """One row per run (index ``run``), one column per measure."""
+        import pandas as pd
+
+        return pd.DataFrame(dict(self.items()), index=pd.RangeIndex(self.n_runs, name="run"))
+
+    def to_xarray(self):
+        """An :class:`xarray.Dataset` over the dimension ``run``, with units as attributes."""
+        import xarray as xr
+
+        units = {"peak_force_N": "N", "rms_force_N": "N", "dissipated_energy_J": "J",
+                 "equivalent_inertance_kg": "kg"}
+        return xr.Dataset(
+            {k: ("run", v, {"units": units[k]} if k in units else {}) for k, v in self.items()},
+            coords={"run": np.arange(self.n_runs)},
+        )

@@ -1,0 +1,192 @@
+"""How each mode is integrated between events: the solvers :func:`~.core.simulate` takes.
+
+Both methods share everything but the step: the packed network, the event location on
+the stick/slip indicators and the one Coulomb rule of :mod:`._coulomb` that picks the
+modes at an event.  They are presented the way scipy's ``solve_ivp(method=...)`` or
+diffrax present theirs: small objects holding their options, or their names.
+
+============================  =========================================================
+``Exact()`` / ``"exact"``     the matrix exponential of each mode (no truncation error;
+                              sources must be constants, sines and multisines)
+``RungeKutta(order=8)``,      a fixed-step explicit Runge-Kutta tableau (Dormand-Prince
+``"dop853"``                  8(5,3), scipy's DOP853 coefficients), any source
+``RungeKutta(order=4)``,      the classical fourth-order tableau
+``"rk4"``
+``"auto"`` (default)          ``Exact()`` where the network allows it, else ``"dop853"``
+============================  =========================================================
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .._errors import InerterValueError
+from ._layout import Trace
+from ._sources import EXACT_KINDS
+from .compile import CompiledSystem
+
+__all__ = ["Exact", "RungeKutta", "Solver", "as_solver", "SOLVER_NAMES"]
+
+
+class Solver:
+    """A method of integrating each mode between events (see the module docstring)."""
+
+    name = "solver"
+
+    def unsupported(self, sys: CompiledSystem) -> str | None:
+        """Why this solver cannot take ``sys`` (None when it can)."""
+        return None
+
+    def check(self, sys: CompiledSystem) -> None:
+        """The one-line error when ``sys`` is outside this solver."""
+        why = self.unsupported(sys)
+        if why is not None:
+            raise InerterValueError(why)
+
+    def stepper(self, sys: CompiledSystem, h: float):
+        """``step(bounds, uforce, t0, i0, i1, n_sub, y, mode, out, counters, last, probe)``:
+        internal steps ``i0 .. i1-1`` of one run of ``sys`` (state ``y``, modes ``mode``
+        advanced in place, outputs written to the :class:`~._layout.Trace` ``out``)."""
+        raise NotImplementedError
+
+    def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
+        """All runs of ``packed`` (:class:`~.packing.Packed`) side by side, every core."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Exact(Solver):
+    """The exact propagator: each mode's flow is the matrix exponential of its augmented
+    linear system (the sine sources are states of it), events are located on that exact
+    flow (Taylor polynomial of the indicator, bracketed root), so the only errors are
+    round-off and the event tolerance.  Several times faster than DOP853 at the same
+    step.  Sources must be :class:`~inerter.excitation.Constant`,
+    :class:`~inerter.excitation.Sine` or :class:`~inerter.excitation.MultiSine`."""
+
+    name = "exact"
+
+    def unsupported(self, sys):
+        kinds = set(sys.src_kind.tolist()) | set(sys.fsrc_kind.tolist())
+        if not kinds <= set(EXACT_KINDS):
+            return ("method 'exact' needs every source to be a Constant, Sine or MultiSine; "
+                    "use 'dop853' for ramps, recorded signals and roads.")
+        if np.any(sys.kinematic):
+            return ("method 'exact' does not take friction elements between prescribed nodes "
+                    "only; use 'dop853'.")
+        return None
+
+    def workspace(self, sys: CompiledSystem, h: float):
+        """One-lane :class:`~._exact.layout.Workspace` of ``sys`` at step ``h`` (checked)."""
+        from ._exact.layout import workspace
+
+        self.check(sys)
+        probes = np.zeros((1, 2, 3 * len(sys.coords) + sys.n_groups + len(sys.actuators)))
+        return workspace(sys.kdata[None, :].copy(), sys.kindex[None, :].copy(), sys.n_groups,
+                         float(h), probes)
+
+    def stepper(self, sys, h):
+        from ._exact.run import run_segment
+
+        ws = self.workspace(sys, h)
+
+        def step(bounds, uforce, t0, i0, i1, n_sub, y, mode, out, counters, last, probe):
+            run_segment(ws, bounds, uforce, float(t0), i0, i1, n_sub, y, mode, out, counters,
+                        last, probe)
+
+        return step
+
+    def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
+        from ._exact.run import run_batch
+
+        self.check(packed.ref)
+        packed.check_same_sines()
+        run_batch(packed.P2, packed.IX2, packed.ref.n_groups, packed.bounds2, packed.uforce2,
+                  float(t0), h, n_steps, n_sub, y2, mode2, out3, counters2, probe3)
+
+
+@lru_cache(maxsize=None)
+def _tableau(order: int):
+    if order == 8:
+        from scipy.integrate._ivp import dop853_coefficients as dop  # (0.4 s: on use)
+
+        ns = dop.N_STAGES
+        return (np.ascontiguousarray(dop.A[:ns, :ns]), np.ascontiguousarray(dop.B),
+                np.ascontiguousarray(dop.C[:ns]))
+    A = np.zeros((4, 4))
+    A[1, 0] = 0.5
+    A[2, 1] = 0.5
+    A[3, 2] = 1.0
+    return A, np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6]), np.array([0.0, 0.5, 0.5, 1.0])
+
+
+@dataclass(frozen=True)
+class RungeKutta(Solver):
+    """A fixed-step explicit Runge-Kutta method between events: ``order=8`` is
+    Dormand-Prince 8(5,3) (scipy's DOP853 tableau, used at a fixed step), ``order=4``
+    the classical RK4.  Takes every source (ramps, recorded signals, roads).  The error
+    falls as ``h**order`` (``substeps`` refines the internal step)."""
+
+    order: int = 8
+
+    def __post_init__(self):
+        if self.order not in (4, 8):
+            raise InerterValueError(f"RungeKutta `order` must be 8 or 4, got {self.order!r}.")
+
+    @property
+    def name(self) -> str:
+        return "dop853" if self.order == 8 else "rk4"
+
+    @property
+    def tableau(self):
+        """``(A, b, c)`` of the method."""
+        return _tableau(self.order)
+
+    def stepper(self, sys, h):
+        from ._rk.run import run_segment
+
+        A, B, C = self.tableau
+
+        def step(bounds, uforce, t0, i0, i1, n_sub, y, mode, out, counters, last, probe):
+            run_segment(sys.kdata, sys.kindex, bounds, uforce, A, B, C, float(t0), h, i0, i1,
+                        n_sub, y, mode, out, counters, last, probe)
+
+        return step
+
+    def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
+        from ._rk.run import run_batch
+
+        A, B, C = self.tableau
+        run_batch(packed.P2, packed.IX2, packed.bounds2, packed.uforce2, A, B, C, float(t0), h,
+                  n_steps, n_sub, y2, mode2, out3, counters2, probe3)
+
+
+_NAMED = {"exact": Exact(), "dop853": RungeKutta(8), "rk4": RungeKutta(4)}
+#: The names a solver may be given by (``"auto"`` picks per network).
+SOLVER_NAMES = ("auto", *_NAMED)
+
+
+def as_solver(solver, sys: CompiledSystem, arg: str = "solver") -> Solver:
+    """The :class:`Solver` for ``solver`` (an object or a name) and the network ``sys``:
+    ``"auto"`` is :class:`Exact` where ``sys`` allows it, else ``RungeKutta(8)``.  ``arg``
+    names the argument in the error."""
+    if isinstance(solver, Solver):
+        return solver
+    if solver == "auto" or solver is None:
+        return _NAMED["exact"] if _NAMED["exact"].unsupported(sys) is None else _NAMED["dop853"]
+    try:
+        return _NAMED[solver]
+    except (KeyError, TypeError):
+        raise InerterValueError(
+            f"`{arg}` must be Exact(), RungeKutta(order=8|4) or one of {list(SOLVER_NAMES)}, "
+            f"got {solver!r}."
+        ) from None
+
+
+def new_trace(n_rows, nf, ng, n_energy, lead=()) -> Trace:
+    """Zeroed output arrays of ``n_rows`` rows (``lead``: leading run dimensions)."""
+    s = tuple(lead)
+    return Trace(np.zeros((*s, n_rows, nf)), np.zeros((*s, n_rows, nf)),
+                 np.zeros((*s, n_rows, nf)), np.zeros((*s, n_rows, ng)),
+                 np.zeros((*s, n_rows, ng), dtype=np.int64), np.zeros((*s, n_rows, n_energy)))

@@ -1,0 +1,11 @@
+"""Independent oracles the test suite and the benchmarks check the engine against.
+
+- :mod:`.scipy_reference`: the rig and the SDOF isolator written as a scipy user
+  would (``solve_ivp`` with events for stick and slip), plus closed forms of the
+  linear rig;
+- :mod:`.opensees_reference`: the same systems in OpenSees (openseespy, where it
+  installs: ``pip install "inerter[bench]"``).
+
+Neither imports anything from the rest of ``inerter``: they are independent by
+construction, so agreement with them means something.
+"""
