@@ -1,5 +1,5 @@
 """Closed-form oracles and the small networks they solve, shared by the test modules
-(``pythonpath = ["tests"]`` in pyproject.toml makes this importable under plain ``pytest``)."""
+(``conftest.py`` puts ``tests/`` on the path, so this imports under plain ``pytest``)."""
 from __future__ import annotations
 
 import math

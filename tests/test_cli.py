@@ -129,3 +129,55 @@ def test_random_design_does_not_import_scipy_stats():
                        timeout=120)
     assert p.returncode == 0, p.stderr
     assert p.stdout.split() == ["False", "True"]
+
+
+def _invoke(*args):
+    """The CLI in process (click's runner): exit code and output."""
+    from click.testing import CliRunner
+
+    from inerter.cli import cli
+
+    res = CliRunner().invoke(cli, list(args), catch_exceptions=False)
+    return res.exit_code, res.output
+
+
+def test_renamed_options_keep_their_old_names(tmp_path):
+    """One name per quantity, the other spelling kept as an alias: the same files."""
+    pairs = [
+        (["road", "--class", "B", "--dt", "0.002"], ["road", "--road-class", "B", "--dt-out", "0.002"]),
+        (["ride", "--road-class", "D"], ["ride", "--class", "D"]),
+        (["structure", "--friction", "15000"], ["structure", "--bound", "15000"]),
+    ]
+    common = {"road": ["--duration", "2"], "ride": ["--duration", "3"],
+              "structure": ["--duration", "2", "--storeys", "2"]}
+    for a, b in pairs:
+        outs = []
+        for k, args in enumerate((a, b)):
+            out = tmp_path / f"{args[0]}{k}.{'csv' if args[0] == 'road' else 'json'}"
+            code, text = _invoke(*args, *common[args[0]], "--output", str(out))
+            assert code == 0, text
+            outs.append(out.read_text())
+        assert outs[0] == outs[1], a
+
+
+def test_cli_defaults_are_the_apis():
+    """The CLI's defaults come from the dataclasses, not second copies."""
+    from inerter.ride import QuarterCar, run_ride  # noqa: F401
+    from inerter.structures import ShearFrame
+    from inerter.systems import IsolatorSetup, RigSetup, TrackSetup
+
+    def shown(command, option):
+        code, text = _invoke(command, "--help")
+        line = " ".join(text.split())
+        i = line.index(option)
+        j = line.index("[default: ", i)
+        return line[j + 10: line.index("]", j)]
+
+    iso, track, frame = IsolatorSetup(), TrackSetup(), ShearFrame()
+    assert float(shown("isolate", "--mass")) == iso.mass
+    assert float(shown("isolate", "--friction")) == iso.sai.friction
+    assert float(shown("track", "--friction")) == track.sai.friction
+    assert float(shown("track", "--sample-rate")) == 1.0 / track.sample_period
+    assert float(shown("rig", "--amplitude")) == RigSetup().amplitude
+    assert float(shown("structure", "--bound")) == frame.sai.friction
+    assert float(shown("structure", "--tid-stiffness")) == frame.tid[1]

@@ -23,12 +23,6 @@ from inerter import (
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _load_reference():
-    from inerter.testing import scipy_reference
-
-    return scipy_reference
-
-
 @pytest.mark.parametrize("b", [0.0, 1.5])
 def test_linear_sdof_matches_closed_form(b):
     t_end = 2.0
@@ -71,8 +65,8 @@ def rig_net(bound=1310.0, amp=0.02, f=1.0, b=600.0, k=5.5e6, c=7000.0):
 
 
 @pytest.mark.parametrize("bound,freq", [(1310.0, 1.0), (310.0, 0.25), (3000.0, 2.0)])
-def test_stick_slip_matches_independent_scipy_solver(bound, freq):
-    ref_mod = _load_reference()
+def test_stick_slip_matches_independent_scipy_solver(bound, freq, scipy_reference):
+    ref_mod = scipy_reference
     t_end = 4.0 / freq
     r = simulate(rig_net(bound=bound, f=freq), duration=t_end, dt=1e-3)
     ref = ref_mod.solve_rig_scipy(frequency=freq, bound=bound, t_end=t_end, t_eval=r.time,

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import replace
 import subprocess
 import sys
@@ -86,6 +87,46 @@ def test_joint_fit_recovers_the_truth(synthetic_records):
     d = json.loads(fit.to_json())
     assert set(d["mr_force_N"]) == {"0.5", "1.0"}
     assert d["screw_stiffness_N_per_m"]["stderr"] > 0
+
+
+@pytest.mark.slow
+def test_identify_rig_is_the_papers_workflow(synthetic_records, tmp_path):
+    """Friction from the slow 0 A record first, then the joint fit of the others: the same
+    numbers as the two steps by hand; the CLI writes what the API returns."""
+    from inerter.identify import identify_rig
+
+    slow, recs = synthetic_records
+    ident = identify_rig([recs[0], slow, *recs[1:]])
+    fe = identify_friction(slow)
+    by_hand = fit_rig(recs, friction=fe.friction)
+    assert ident.friction_source == "record" and ident.friction_record == "slow.csv"
+    assert ident.records == recs and ident.friction_stderr == fe.friction_stderr
+    assert ident.fit.values == by_hand.values
+    d = ident.to_dict()
+    assert d["friction_N"]["stderr"] == fe.friction_stderr and d["friction_record"] == "slow.csv"
+    assert d["friction_source"].startswith("from slow.csv")
+    fixed = identify_rig(recs, friction=300.0)
+    assert fixed.friction_source == "fixed" and fixed.fit.values["friction_N"] == 300.0
+    with pytest.raises(InerterValueError, match="only a friction record"):
+        identify_rig([slow])
+    paths = []
+    for r in (slow, *recs):
+        write_record(r, tmp_path / r.name)
+        paths.append(str(tmp_path / r.name))
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "identify", *paths, "--output",
+                        str(tmp_path / "fit.json"), "--report", str(tmp_path / "fit.md")],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    from_files = identify_rig([read_record(q) for q in paths])
+    written, expected = (json.loads(t) for t in ((tmp_path / "fit.json").read_text(),
+                                                 from_files.to_json()))
+    written.pop("fit_time_s"), expected.pop("fit_time_s")
+    assert written == expected
+    def untimed(md):
+        return re.sub(r"[0-9.]+ s;", "", md)
+
+    assert untimed((tmp_path / "fit.md").read_text()) == untimed(from_files.to_markdown())
+    assert from_files.fit.values["friction_N"] == pytest.approx(fe.friction, rel=1e-6)
 
 
 @pytest.mark.slow

@@ -1,9 +1,35 @@
 """inerter — design, simulate, identify and control semi-active (MR) inerters.
 
-The public API in one place::
+The public API in one place
+---------------------------
+Everything below is importable from ``inerter`` itself::
 
     from inerter import Network, Sine, simulate          # any mechanical network
     from inerter import PROTOTYPE, SAIModel, RigSetup, run_rig   # the paper's device and rig
+
+- Networks: :class:`Network` (nodes, springs, dampers, inerters, friction/MR elements,
+  force elements, driven nodes; the names-and-units table is in :mod:`inerter.network`),
+  ``GROUND``; sources :class:`Constant`, :class:`Sine`, :class:`MultiSine`,
+  :class:`Ramp`, :class:`Recorded`.
+- Engine: :func:`simulate` (one run, optionally with a controller),
+  :func:`simulate_batch` (many runs of one structure), :func:`steady_cycle` (steady-state
+  measures of many runs, ``vary``), :func:`compile_network`; solvers :class:`Exact`,
+  :class:`RungeKutta`; results :class:`SimulationResult`, :class:`SteadyCycleResult`,
+  :class:`Status`; :class:`Measurement` (what a controller sees).
+- The device: :class:`SAIDevice` and :data:`PROTOTYPE` (geometry, fluid, coil → b,
+  c_vis, F_MR(I)), fluids :class:`CarlsonFluid`, :class:`TabulatedFluid`,
+  :data:`MRF_132DG`, :class:`Coil`.
+- The rig: :class:`SAIModel`, :class:`RigSetup`, :func:`rig_network`,
+  :func:`sai_network`, :func:`run_rig`, :class:`RigResult`.
+- Errors: :class:`InerterError` and its :class:`InerterValueError`,
+  :class:`InerterTypeError`, :class:`SimulationError`.
+
+The systems and workflows are in their modules: :mod:`inerter.systems` (tracking,
+isolator), :mod:`inerter.controllers`, :mod:`inerter.identify`, :mod:`inerter.ride`,
+:mod:`inerter.structures`, :mod:`inerter.comfort`, :mod:`inerter.analysis`,
+:mod:`inerter.sweep`, :mod:`inerter.report`, :mod:`inerter.io`; the independent reference
+solvers in :mod:`inerter.testing`.  The command line (``inerter --help``) is a thin layer
+over these.
 
 Set ``INERTER_NO_JIT=1`` before importing to run the engine without numba.
 """

@@ -13,6 +13,9 @@ from pathlib import Path
 import click
 
 from ._errors import InerterError
+from .ride import QuarterCar, run_ride
+from .structures import ShearFrame
+from .systems import IsolatorSetup, RigSetup, TrackSetup
 
 __all__ = ["main", "cli"]
 
@@ -32,9 +35,25 @@ class _Group(click.Group):
         except click.ClickException as exc:
             click.echo(f"inerter: error: {_one_line(exc.format_message())}", err=True)
             sys.exit(2)
-        except (InerterError, ValueError, TypeError, OSError) as exc:
+        except (InerterError, OSError) as exc:  # (a programming error stays a traceback)
             click.echo(f"inerter: error: {_one_line(str(exc))}", err=True)
             sys.exit(2)
+
+
+def _default(obj, *path):
+    """A default of the API (a dataclass instance's field, ``path`` into nested ones, or a
+    function's keyword default), so that the CLI keeps no second copy of it."""
+    if callable(obj) and not path[1:] and not hasattr(obj, "__dataclass_fields__"):
+        import inspect
+
+        return inspect.signature(obj).parameters[path[0]].default
+    for name in path:
+        obj = getattr(obj, name)
+    return obj
+
+
+_RIG, _TRACK, _ISO = RigSetup(), TrackSetup(), IsolatorSetup()
+_FRAME, _CAR = ShearFrame(), QuarterCar()
 
 
 def _one_line(msg: str) -> str:
@@ -76,9 +95,9 @@ def design():
 
 
 @cli.command()
-@click.option("--amplitude", type=float, default=0.02, show_default=True, callback=_positive,
+@click.option("--amplitude", type=float, default=_RIG.amplitude, show_default=True, callback=_positive,
               help="Displacement amplitude of the driven end [m].")
-@click.option("--frequency", type=float, default=1.0, show_default=True, callback=_positive,
+@click.option("--frequency", type=float, default=_RIG.frequency, show_default=True, callback=_positive,
               help="Excitation frequency [Hz].")
 @click.option("--current", type=float, default=None, callback=_nonneg,
               help="Coil current [A]: F_MR from the device chain (field part + viscous part). "
@@ -124,7 +143,9 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
         raise click.UsageError("give either --current or --mr-force, not both.")
     sai = SAIModel.from_device(PROTOTYPE, current=current or 0.0, model=model)
     if params is not None:
-        sai = _apply_params(sai, params, current)
+        from .identify import apply_params
+
+        sai = apply_params(sai, params, current)
     if mr_force is not None:
         sai = replace(sai, mr_force=mr_force, viscous=0.0)
     over = {k: v for k, v in (("friction", friction), ("inertance", inertance),
@@ -153,22 +174,22 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
 @cli.command()
 @click.option("--target-inertance", "target", default="3000", show_default=True,
               help="Target inertance b* [kg]: a number, or START:END for a linear ramp over the run.")
-@click.option("--amplitude", type=float, default=0.02, show_default=True, callback=_positive,
+@click.option("--amplitude", type=float, default=_TRACK.amplitude, show_default=True, callback=_positive,
               help="Displacement amplitude of the driven end [m].")
-@click.option("--frequency", type=float, default=1.0, show_default=True, callback=_positive,
+@click.option("--frequency", type=float, default=_TRACK.frequency, show_default=True, callback=_positive,
               help="Excitation frequency [Hz].")
-@click.option("--friction", type=float, default=50.0, show_default=True, callback=_nonneg,
+@click.option("--friction", type=float, default=_TRACK.sai.friction, show_default=True, callback=_nonneg,
               help="Inherent friction f [N].")
 @click.option("--inertance", type=float, default=None, callback=_positive,
               help="The device's own inertance b [kg] (prototype: 600).")
 @click.option("--compensator", is_flag=True, help="Add the compensator (paper eq. 9, Fig. 10).")
 @click.option("--model", type=click.Choice(["nonlinear", "ideal"]), default="nonlinear",
               show_default=True, help="Eq. 7 (with the screw) or eq. 6.")
-@click.option("--f-max", type=float, default=4000.0, show_default=True, callback=_nonneg,
+@click.option("--f-max", type=float, default=_TRACK.f_max, show_default=True, callback=_nonneg,
               help="Bound of the MR force [N].")
-@click.option("--compensator-max", type=float, default=4000.0, show_default=True,
+@click.option("--compensator-max", type=float, default=_TRACK.compensator_max, show_default=True,
               callback=_nonneg, help="Bound of the compensator force [N].")
-@click.option("--sample-rate", type=float, default=1000.0, show_default=True, callback=_positive,
+@click.option("--sample-rate", type=float, default=1.0 / _TRACK.sample_period, show_default=True, callback=_positive,
               help="Controller sample rate [Hz] (zero-order hold).")
 @click.option("--current-drive", is_flag=True,
               help="Command a coil current (inverse device chain, coil lag) instead of the force.")
@@ -205,7 +226,9 @@ def track(target, amplitude, frequency, friction, inertance, compensator, model,
                    friction=friction, mr_force=0.0, screw_stiffness=PROTOTYPE.screw_stiffness,
                    screw_damping=PROTOTYPE.screw_damping, model=model)
     if params is not None:
-        sai = replace(_apply_params(sai, params, None), mr_force=0.0)
+        from .identify import apply_params
+
+        sai = replace(apply_params(sai, params, None), mr_force=0.0)
         if inertance is not None:
             sai = replace(sai, inertance=inertance)
     setup = TrackSetup(target=tgt, amplitude=amplitude, frequency=frequency, sai=sai,
@@ -233,11 +256,11 @@ def track(target, amplitude, frequency, friction, inertance, compensator, model,
 
 def _sdof_options(f):
     for opt in reversed([
-        click.option("--mass", type=float, default=557.0, show_default=True, callback=_positive,
+        click.option("--mass", type=float, default=_ISO.mass, show_default=True, callback=_positive,
                      help="Payload mass m [kg]."),
-        click.option("--stiffness", type=float, default=22000.0, show_default=True,
+        click.option("--stiffness", type=float, default=_ISO.stiffness, show_default=True,
                      callback=_nonneg, help="Spring stiffness k [N/m]."),
-        click.option("--damping", type=float, default=1500.0, show_default=True,
+        click.option("--damping", type=float, default=_ISO.damping, show_default=True,
                      callback=_nonneg, help="Damper c [N s/m]."),
     ]):
         f = opt(f)
@@ -246,15 +269,15 @@ def _sdof_options(f):
 
 @cli.command()
 @_sdof_options
-@click.option("--amplitude", type=float, default=0.05, show_default=True, callback=_positive,
+@click.option("--amplitude", type=float, default=_ISO.amplitude, show_default=True, callback=_positive,
               help="Base displacement amplitude [m].")
-@click.option("--frequency", type=float, default=1.0, show_default=True, callback=_positive,
+@click.option("--frequency", type=float, default=_ISO.frequency, show_default=True, callback=_positive,
               help="Base excitation frequency [Hz].")
-@click.option("--device", type=click.Choice(["none", "sai"]), default="sai", show_default=True,
+@click.option("--device", type=click.Choice(["none", "sai"]), default=_ISO.device, show_default=True,
               help="No device (conventional isolator) or the SAI between base and payload.")
-@click.option("--inertance", type=float, default=600.0, show_default=True, callback=_positive,
+@click.option("--inertance", type=float, default=_ISO.sai.inertance, show_default=True, callback=_positive,
               help="SAI inertance b [kg].")
-@click.option("--friction", type=float, default=310.0, show_default=True, callback=_nonneg,
+@click.option("--friction", type=float, default=_ISO.sai.friction, show_default=True, callback=_nonneg,
               help="SAI inherent friction f [N].")
 @click.option("--current", type=float, default=None, callback=_nonneg,
               help="Constant coil current [A] (MR force from the prototype's device chain).")
@@ -263,7 +286,7 @@ def _sdof_options(f):
 @click.option("--target-inertance", default=None,
               help="b* [kg] for --controller inertance (default: --inertance): B or START:END.")
 @click.option("--compensator", is_flag=True, help="Add the compensator (needs --controller).")
-@click.option("--model", type=click.Choice(["ideal", "nonlinear"]), default="ideal",
+@click.option("--model", type=click.Choice(["ideal", "nonlinear"]), default=_ISO.sai.model,
               show_default=True, help="Eq. 10 with the ideal SAI, or with the screw's compliance.")
 @click.option("--duration", type=float, default=20.0, show_default=True, callback=_positive,
               help="Simulated time [s].")
@@ -298,7 +321,9 @@ def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, f
                    screw_stiffness=PROTOTYPE.screw_stiffness,
                    screw_damping=PROTOTYPE.screw_damping, model=model)
     if params is not None:
-        sai = _apply_params(sai, params, current)
+        from .identify import apply_params
+
+        sai = apply_params(sai, params, current)
     target = None
     if controller == "inertance":
         target = Target.parse(target_inertance if target_inertance is not None else str(inertance),
@@ -410,24 +435,25 @@ def transmissibility(mass, stiffness, damping, inertance, friction, fmin, fmax, 
 
 
 @cli.command()
-@click.option("--storeys", type=int, default=5, show_default=True, help="Number of storeys.")
-@click.option("--mass", type=float, default=1.0e5, show_default=True, callback=_positive,
+@click.option("--storeys", type=int, default=len(_FRAME.masses), show_default=True, help="Number of storeys.")
+@click.option("--mass", type=float, default=_FRAME.masses[0], show_default=True, callback=_positive,
               help="Floor mass [kg] (every floor).")
-@click.option("--stiffness", type=float, default=1.5e8, show_default=True, callback=_positive,
+@click.option("--stiffness", type=float, default=_FRAME.stiffnesses[0], show_default=True, callback=_positive,
               help="Storey stiffness [N/m] (every storey).")
-@click.option("--damping-ratio", type=float, default=0.05, show_default=True, callback=_nonneg,
+@click.option("--damping-ratio", type=float, default=_FRAME.damping_ratio, show_default=True, callback=_nonneg,
               help="Rayleigh damping ratio of the first two modes.")
 @click.option("--device", type=click.Choice(["none", "sai", "tid"]), default="sai",
               show_default=True, help="SAI, tuned inerter damper, or none.")
-@click.option("--storey", type=int, default=1, show_default=True,
+@click.option("--storey", type=int, default=_FRAME.device_storey, show_default=True,
               help="Storey of the device (1 = between ground and first floor).")
-@click.option("--inertance", type=float, default=2.0e4, show_default=True, callback=_positive,
+@click.option("--inertance", type=float, default=_FRAME.sai.inertance, show_default=True, callback=_positive,
               help="Device inertance b [kg].")
-@click.option("--friction", type=float, default=2.0e4, show_default=True, callback=_nonneg,
-              help="SAI Coulomb bound f + F_MR [N].")
-@click.option("--tid-stiffness", type=float, default=1.0e7, show_default=True, callback=_positive,
+@click.option("--bound", "--friction", "friction", type=float, default=_FRAME.sai.friction,
+              show_default=True, callback=_nonneg,
+              help="SAI Coulomb bound f + F_MR [N] (--friction: its older name).")
+@click.option("--tid-stiffness", type=float, default=_FRAME.tid[1], show_default=True, callback=_positive,
               help="TID spring [N/m] (in series with the inerter).")
-@click.option("--tid-damping", type=float, default=5.0e4, show_default=True, callback=_nonneg,
+@click.option("--tid-damping", type=float, default=_FRAME.tid[2], show_default=True, callback=_nonneg,
               help="TID damper [N s/m].")
 @click.option("--record", type=click.Path(dir_okay=False), default=None,
               help="Ground acceleration: two columns (time s, acceleration) or a PEER .AT2 file.")
@@ -476,15 +502,15 @@ def structure(storeys, mass, stiffness, damping_ratio, device, storey, inertance
 
 
 @cli.command()
-@click.option("--class", "road_class", default="C", show_default=True,
-              help="ISO 8608 road class A-H.")
+@click.option("--class", "--road-class", "road_class", default=_default(run_ride, "road_class"),
+              show_default=True, help="ISO 8608 road class A-H (--road-class as in `inerter ride`).")
 @click.option("--speed", type=float, default=20.0, show_default=True, callback=_positive,
               help="Vehicle speed [m/s].")
 @click.option("--duration", type=float, default=60.0, show_default=True, callback=_positive,
               help="Length of the time signal [s].")
 @click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
-@click.option("--dt", type=float, default=1e-3, show_default=True, callback=_positive,
-              help="Sampling interval [s].")
+@click.option("--dt", "--dt-out", "dt", type=float, default=1e-3, show_default=True,
+              callback=_positive, help="Sampling interval [s] (--dt-out as elsewhere).")
 @click.option("--contact-length", type=float, default=None, callback=_positive,
               help="Tyre contact length [m] for the enveloping low pass (off by default).")
 @click.option("--output", type=click.Path(dir_okay=False), required=True,
@@ -524,34 +550,10 @@ def comfort(file, column, time_column, weighting, output):
     """ISO 2631-1 comfort of an acceleration record: weighted RMS, VDV, crest factor."""
     import json
 
-    import numpy as np
-    import pandas as pd
-
-    from .comfort import comfort_measures
+    from .comfort import comfort_of_csv
     from .io import write_text
 
-    p = Path(file)
-    if not p.exists():
-        raise click.BadParameter(f"{file}: no such file.", param_hint="FILE")
-    try:
-        df = pd.read_csv(p, comment="#")
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise click.BadParameter(f"{file}: not a readable CSV ({_one_line(str(exc))}).",
-                                 param_hint="FILE") from None
-    for col in (column, time_column):
-        if col not in df.columns:
-            raise click.BadParameter(f"{file}: no column {col!r} (found {', '.join(map(str, df.columns))}).",
-                                     param_hint="'--column'")
-    t = pd.to_numeric(df[time_column], errors="coerce").to_numpy()
-    a = pd.to_numeric(df[column], errors="coerce").to_numpy()
-    if t.size < 16 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(a))):
-        raise click.BadParameter(f"{file}: {column!r} and {time_column!r} need >= 16 finite numbers.",
-                                 param_hint="FILE")
-    dt = np.diff(t)
-    if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean() + 1e-12:
-        raise click.BadParameter(f"{file}: {time_column!r} must be uniformly sampled and increasing.",
-                                 param_hint="FILE")
-    res = comfort_measures(a, float(dt.mean()), weighting)
+    res = comfort_of_csv(file, column, time_column, weighting)
     text = json.dumps(res, indent=2)
     if output:
         write_text(text, output)
@@ -567,12 +569,13 @@ def comfort(file, column, time_column, weighting, output):
                                                  "inertance"]),
               default="passive", show_default=True,
               help="Semi-active law; 'passive' is the SAI at 0 A, 'none' a conventional damper.")
-@click.option("--road-class", default="C", show_default=True, help="ISO 8608 class A-H.")
-@click.option("--speed", type=float, default=20.0, show_default=True, callback=_positive,
+@click.option("--road-class", "--class", "road_class", default=_default(run_ride, "road_class"),
+              show_default=True, help="ISO 8608 class A-H (--class as in `inerter road`).")
+@click.option("--speed", type=float, default=_default(run_ride, "speed"), show_default=True, callback=_positive,
               help="Vehicle speed [m/s].")
-@click.option("--duration", type=float, default=60.0, show_default=True, callback=_positive,
+@click.option("--duration", type=float, default=_default(run_ride, "duration"), show_default=True, callback=_positive,
               help="Simulated time [s].")
-@click.option("--seed", type=int, default=1, show_default=True, help="Road seed.")
+@click.option("--seed", type=int, default=_default(run_ride, "seed"), show_default=True, help="Road seed.")
 @click.option("--model", type=click.Choice(["ideal", "nonlinear"]), default="ideal",
               show_default=True, help="SAI model (nonlinear: with a car-scale screw compliance).")
 @click.option("--current-drive", is_flag=True, help="Command a coil current (prototype coil lag).")
@@ -582,22 +585,12 @@ def comfort(file, column, time_column, weighting, output):
 def ride(controller, road_class, speed, duration, seed, model, current_drive, output, timeseries, plot):
     """Quarter car with the SAI on an ISO 8608 road: comfort, travel, tyre load, MR power."""
     import json
-    from dataclasses import replace
 
-    from .controllers import CoilDrive
-    from .device import PROTOTYPE
     from .io import save_figure, write_csv, write_text
     from .ride import QuarterCar, run_ride
 
-    car = QuarterCar()
-    if model == "nonlinear":
-        car = replace(car, sai=replace(car.sai, model="nonlinear", screw_stiffness=2.0e5,
-                                       screw_damping=200.0))
-    drive = None
-    if current_drive:
-        dev = replace(PROTOTYPE, leakage_coefficient=PROTOTYPE.leakage_coefficient
-                      * car.f_max / float(PROTOTYPE.field_force(PROTOTYPE.coil.max_current)))
-        drive = CoilDrive(dev)
+    car = QuarterCar().with_model(model)
+    drive = car.coil_drive() if current_drive else None
     res = run_ride(car, controller=controller, road_class=road_class, speed=speed,
                    duration=duration, seed=seed, drive=drive)
     m = res.metrics()
@@ -669,26 +662,6 @@ def sweep(config, output, scheduler, **flags):
                f"{int((df['status'] != 0).sum())} failed")
 
 
-def _apply_params(sai, path, current):
-    """Overlay a fit file's parameters on an SAIModel (for --params)."""
-    from dataclasses import replace
-
-    from .identify import load_params
-
-    p = load_params(path)
-    sai = replace(sai, screw_stiffness=p["screw_stiffness"], screw_damping=p["screw_damping"],
-                  friction=p["friction"])
-    if p["inertance"] is not None:
-        sai = replace(sai, inertance=p["inertance"])
-    key = str(float(round(current or 0.0, 6)))
-    if key in p["mr_force"]:
-        sai = replace(sai, mr_force=p["mr_force"][key], viscous=0.0)
-    elif current:
-        raise click.UsageError(f"--params {path} has no F_MR for --current {current:g} A "
-                               f"(identified: {', '.join(sorted(p['mr_force'])) or 'none'}).")
-    return sai
-
-
 @cli.command()
 @click.argument("records", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("--output", type=click.Path(dir_okay=False), required=True,
@@ -712,45 +685,23 @@ def identify(records, output, plot, report_path, friction, fit_inertance, inerta
     current level's key).  A slow (<= 0.2 Hz) record at 0 A, if present, gives the
     friction first, as the paper does, and is left out of the joint fit.
     """
-    from .device import PROTOTYPE
-    from .identify import fit_kinematics, fit_rig, identify_friction
+    from .identify import identify_rig
     from .io import read_record, save_figure, write_text
 
-    recs = [read_record(p) for p in records]
-    b = inertance if inertance is not None else PROTOTYPE.inertance
-    friction_note = "fixed by --friction"
-    if friction is None:
-        slow = [r for r in recs if r.current == 0.0 and fit_kinematics(r).frequency <= 0.2]
-        if slow:
-            fe = identify_friction(slow[0], inertance=b)
-            friction = fe.friction
-            friction_note = (f"from {slow[0].name}: {fe.friction:.2f} ± {fe.friction_stderr:.2f} N")
-            recs = [r for r in recs if r is not slow[0]]
-            if not recs:
-                raise click.UsageError("only a friction record was given; add records to fit.")
-        else:
-            friction_note = "fitted jointly with F_MR(0 A) = 0"
-    fit = fit_rig(recs, friction=friction, fit_inertance=fit_inertance, inertance=b,
-                  transient=transient)
-    data = fit.to_dict()
-    if friction_note.startswith("from"):
-        data["friction_N"]["stderr"] = fe.friction_stderr
-        data["friction_record"] = slow[0].name
-    data["friction_source"] = friction_note
-    import json
-
-    write_text(json.dumps(data, indent=2, allow_nan=False), output)
+    ident = identify_rig([read_record(p) for p in records], friction=friction,
+                         fit_inertance=fit_inertance, inertance=inertance, transient=transient)
+    fit = ident.fit
+    write_text(ident.to_json(), output)
     if report_path:
-        write_text(f"# Identification\n\nFriction {friction_note}.\n\n" + fit.to_markdown() + "\n",
-                   report_path)
+        write_text(ident.to_markdown(), report_path)
     if plot:
         from .plotting import fit_overlay
 
-        fig, _ = fit_overlay(recs, fit)
+        fig, _ = fit_overlay(ident.records, fit)
         save_figure(fig, plot, dpi=100)
     ks, cs = fit.values["screw_stiffness_N_per_m"], fit.values["screw_damping_Ns_per_m"]
     click.echo(f"wrote {output}: k_s = {ks:.4g} N/m, c_s = {cs:.4g} N s/m, friction "
-               f"{friction_note}; " + ", ".join(
+               f"{ident.friction_note}; " + ", ".join(
                    f"F_MR[{lvl}] = {fit.values[f'mr_force_N[{lvl}]']:.1f} N"
                    for lvl in sorted(set(fit.levels.values()))))
 

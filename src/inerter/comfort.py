@@ -16,7 +16,7 @@ import numpy as np
 from ._errors import InerterValueError
 
 __all__ = ["WEIGHTINGS", "weighting_response", "weight", "comfort_measures", "comfort_phrase",
-           "COMFORT_SCALE"]
+           "COMFORT_SCALE", "read_acceleration", "comfort_of_csv"]
 
 #: Filter parameters of ISO 2631-1 Table A.2 (frequencies in Hz; None: stage absent).
 WEIGHTINGS = {
@@ -112,3 +112,42 @@ def comfort_measures(a, dt: float, name: str = "Wk") -> dict:
         "crest_factor": float(np.max(np.abs(aw)) / wrms) if wrms > 0 else float("nan"),
         "comfort": comfort_phrase(wrms),
     }
+
+
+def read_acceleration(path, column: str = "body_acceleration_m_s2",
+                      time_column: str = "time_s") -> tuple[np.ndarray, float]:
+    """An acceleration record [m/s²] and its sample step [s] from a CSV (``#`` comments
+    allowed): ``column`` against ``time_column``, which must be uniformly sampled and
+    increasing, with at least 16 finite samples.  Errors name the file and the column."""
+    from pathlib import Path
+
+    import pandas as pd
+
+    p = Path(path)
+    if not p.exists():
+        raise InerterValueError(f"{path}: no such file.")
+    try:
+        df = pd.read_csv(p, comment="#")
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise InerterValueError(f"{path}: not a readable CSV ({' '.join(str(exc).split())})."
+                                ) from None
+    for col in (column, time_column):
+        if col not in df.columns:
+            raise InerterValueError(
+                f"{path}: no column {col!r} (found {', '.join(map(str, df.columns))}).")
+    t = pd.to_numeric(df[time_column], errors="coerce").to_numpy()
+    a = pd.to_numeric(df[column], errors="coerce").to_numpy()
+    if t.size < 16 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(a))):
+        raise InerterValueError(f"{path}: {column!r} and {time_column!r} need >= 16 finite numbers.")
+    dt = np.diff(t)
+    if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean() + 1e-12:
+        raise InerterValueError(f"{path}: {time_column!r} must be uniformly sampled and increasing.")
+    return a, float(dt.mean())
+
+
+def comfort_of_csv(path, column: str = "body_acceleration_m_s2", time_column: str = "time_s",
+                   weighting: str = "Wk") -> dict:
+    """:func:`comfort_measures` of a CSV record (:func:`read_acceleration`), e.g. the
+    ``--timeseries`` of ``inerter ride``."""
+    a, dt = read_acceleration(path, column, time_column)
+    return comfort_measures(a, dt, weighting)

@@ -52,6 +52,9 @@ __all__ = [
     "level_key",
     "synthesize_record",
     "load_params",
+    "apply_params",
+    "RigIdentification",
+    "identify_rig",
 ]
 
 
@@ -500,3 +503,92 @@ def load_params(path) -> dict:
         except (KeyError, TypeError, ValueError):
             raise InerterValueError(f"{p}: mr_force_N[{k!r}] has no numeric value.") from None
     return out
+
+
+def apply_params(sai: SAIModel, path, current: float | None = None) -> SAIModel:
+    """``sai`` with a fit file's parameters (``inerter identify``'s ``fit.json``): k_s, c_s,
+    friction, b when fitted, and F_MR of ``current`` [A] when that level was identified
+    (then with no separate viscous part).  A nonzero ``current`` the fit does not know is
+    an error."""
+
+    p = load_params(path)
+    sai = replace(sai, screw_stiffness=p["screw_stiffness"], screw_damping=p["screw_damping"],
+                  friction=p["friction"])
+    if p["inertance"] is not None:
+        sai = replace(sai, inertance=p["inertance"])
+    key = str(float(round(current or 0.0, 6)))
+    if key in p["mr_force"]:
+        sai = replace(sai, mr_force=p["mr_force"][key], viscous=0.0)
+    elif current:
+        raise InerterValueError(f"{path} has no F_MR for a current of {current:g} A "
+                                f"(identified: {', '.join(sorted(p['mr_force'])) or 'none'}).")
+    return sai
+
+
+@dataclass
+class RigIdentification:
+    """The paper's identification of rig records (:func:`identify_rig`).
+
+    ``friction_source`` says where the inherent friction came from: ``"fixed"`` (given),
+    ``"record"`` (a slow 0 A record, ``friction_record``, fitted first as the paper does,
+    with its standard error ``friction_stderr``) or ``"joint"`` (fitted with the rest,
+    with F_MR(0 A) = 0).  ``records`` are the records of the joint fit.
+    """
+
+    fit: FitResult
+    records: list
+    friction_source: str
+    friction_record: str | None = None
+    friction_stderr: float | None = None
+
+    @property
+    def friction_note(self) -> str:
+        """The friction's origin in words (for reports)."""
+        if self.friction_source == "record":
+            f = self.fit.values["friction_N"]
+            return f"from {self.friction_record}: {f:.2f} ± {self.friction_stderr:.2f} N"
+        if self.friction_source == "fixed":
+            return "fixed by --friction"
+        return "fitted jointly with F_MR(0 A) = 0"
+
+    def to_dict(self) -> dict:
+        data = self.fit.to_dict()
+        if self.friction_source == "record":
+            data["friction_N"]["stderr"] = self.friction_stderr
+            data["friction_record"] = self.friction_record
+        data["friction_source"] = self.friction_note
+        return data
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False, default=_json_default)
+
+    def to_markdown(self) -> str:
+        return (f"# Identification\n\nFriction {self.friction_note}.\n\n"
+                + self.fit.to_markdown() + "\n")
+
+
+def identify_rig(records, *, friction: float | None = None, fit_inertance: bool = False,
+                 inertance: float | None = None, transient: float | None = None,
+                 slow_frequency: float = 0.2) -> RigIdentification:
+    """Identify eq. 7 from rig ``records`` the way the paper does.
+
+    Without ``friction`` [N], a slow (<= ``slow_frequency`` Hz) record at 0 A, if there is
+    one, gives the friction first (:func:`identify_friction`) and is left out of the
+    joint fit (:func:`fit_rig`); otherwise the friction is fitted jointly with
+    F_MR(0 A) = 0.  ``inertance`` [kg] defaults to the prototype's.
+    """
+    recs = list(records)
+    b = inertance if inertance is not None else PROTOTYPE.inertance
+    source, name, stderr = ("fixed" if friction is not None else "joint"), None, None
+    if friction is None:
+        slow = [r for r in recs if r.current == 0.0
+                and fit_kinematics(r).frequency <= slow_frequency]
+        if slow:
+            fe = identify_friction(slow[0], inertance=b)
+            friction, source, name, stderr = fe.friction, "record", slow[0].name, fe.friction_stderr
+            recs = [r for r in recs if r is not slow[0]]
+            if not recs:
+                raise InerterValueError("only a friction record was given; add records to fit.")
+    fit = fit_rig(recs, friction=friction, fit_inertance=fit_inertance, inertance=b,
+                  transient=transient)
+    return RigIdentification(fit, recs, source, name, stderr)

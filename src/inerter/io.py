@@ -89,6 +89,10 @@ def save_figure(fig, path, **kwargs) -> Path:
     """Save a matplotlib figure, atomically; the format follows the suffix."""
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"
+    known = fig.canvas.get_supported_filetypes()
+    if fmt not in known:
+        raise InerterValueError(f"{path}: unknown image format {fmt!r} (use one of "
+                                f"{', '.join(sorted(known))}).")
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt, **kwargs)
     return path

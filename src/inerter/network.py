@@ -20,6 +20,49 @@ ForceElement   ``u`` (commanded)         ``force`` u [N]
 
 so the power an element absorbs is ``T·Δ'`` (≥ 0 for dampers and friction).
 
+Names and units
+---------------
+One name per quantity, everywhere: SI in code, the unit in CSV column and JSON key names
+(``force_N``, ``time_s``) and in docstrings.
+
+=========  ===============================  ===========  ==================================
+symbol     quantity                         unit         in code, files and options
+=========  ===============================  ===========  ==================================
+t          time                             s            ``time``, ``time_s``, ``--duration``
+x, v, a    displacement, velocity,          m, m/s,      ``x``, ``v``, ``a``; ``NODE_m``,
+           acceleration (absolute)          m/s²         ``NODE_velocity_m_s``, ...
+Δ          relative motion ``x_i − x_j``    m            ``relative(i, j)``,
+                                                         ``relative_velocity_m_s``
+F, T       force, element tension           N            ``force_N``, ``forces[name]``
+b          inertance                        kg           ``b``, ``inertance``,
+                                                         ``inertance_kg``, ``--inertance``
+b*, b′     target / equivalent inertance    kg           ``target_inertance_kg``,
+                                                         ``equivalent_inertance_kg``
+k, k_s     stiffness, screw stiffness       N/m          ``k``, ``screw_stiffness``,
+                                                         ``--screw-stiffness``
+c, c_s     damping, screw damping           N·s/m        ``c``, ``screw_damping``
+c_vis      the MR fluid's off-state         N·s/m        ``viscous``
+           viscous term
+f          inherent (Coulomb) friction      N            ``friction``, ``--friction``,
+                                                         ``friction_N``
+F_MR       MR force: the magnitude of the   N            ``mr_force``, ``--mr-force``;
+           field part (a parameter), or                  ``mr_force_N`` (a parameter in
+           the signed force it carries                   ``sweep``, the signed force in
+           (a time series)                               ``rig``/``track`` time series)
+F_b        Coulomb bound ``f + F_MR``       N            ``bound``, ``FRICTION.bound``,
+                                                         ``--bound`` (``structure``)
+I          coil current                     A            ``current``, ``current_A``
+H          magnetic field strength          A/m          ``H``
+τ_y        MR fluid yield stress            Pa           ``tau_y``
+m          mass                             kg           ``mass``, ``NODE.mass``
+A, f₀      drive amplitude, frequency       m, Hz        ``amplitude``, ``frequency``
+                                                         (``--frequency``), ``frequency_Hz``
+h, dt      internal step, output step       s            ``dt`` (API), ``--dt-out``
+                                                         (``--dt`` in ``road``: an alias)
+E          energy                           J            ``*_J`` (``dissipated_energy_J``)
+P          power                            W            ``*_W`` (``mean_mr_power_W``)
+=========  ===============================  ===========  ==================================
+
 Examples
 --------
 The paper's SAI (Fig. 7): inerter ∥ friction between the driven end and an internal

@@ -54,6 +54,32 @@ class QuarterCar:
         inertance=10.0, friction=20.0, mr_force=0.0, model="ideal"))
     f_max: float = 1500.0
 
+    #: The car-scale screw of the nonlinear model (eq. 7): k_s [N/m], c_s [N s/m]; with
+    #: b = 10 kg its mode √(k_s/b) is at about 22 Hz, above the wheel hop (about 11 Hz).
+    CAR_SCREW = (2.0e5, 200.0)
+
+    def with_model(self, model: str) -> "QuarterCar":
+        """The car with its SAI as eq. 6 (``"ideal"``) or eq. 7 with :attr:`CAR_SCREW`
+        (``"nonlinear"``)."""
+        if model not in ("ideal", "nonlinear"):
+            raise InerterValueError(f"`model` must be 'ideal' or 'nonlinear', got {model!r}.")
+        if self.sai is None or model == "ideal":
+            return self
+        k, c = self.CAR_SCREW
+        return replace(self, sai=replace(self.sai, model="nonlinear", screw_stiffness=k,
+                                         screw_damping=c))
+
+    def coil_drive(self, device=None):
+        """A :class:`~inerter.controllers.CoilDrive` of ``device`` (default the prototype)
+        scaled to this car: the leakage coefficient scaled so that the device's largest
+        field force is the car's ``f_max`` (same coil, same lag)."""
+        from .controllers import CoilDrive
+        from .device import PROTOTYPE
+
+        dev = device or PROTOTYPE
+        scale = self.f_max / float(dev.field_force(dev.coil.max_current))
+        return CoilDrive(replace(dev, leakage_coefficient=dev.leakage_coefficient * scale))
+
     @property
     def passive_damping(self) -> float:
         """The passive damper in the car: ``damping`` beside the SAI, else the conventional one."""
