@@ -4,6 +4,7 @@ from __future__ import annotations
 import weakref
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -47,7 +48,7 @@ class CompiledSystem:
     group_of: np.ndarray = field(repr=False, default=None)  # friction element -> kernel element
     group_sign: np.ndarray = field(repr=False, default=None)  # its orientation in the group
 
-    @property
+    @cached_property
     def n_groups(self) -> int:
         """Kernel friction elements: parallel friction elements act as one."""
         return int(self.group_of.max()) + 1 if self.group_of.size else 0

@@ -106,7 +106,11 @@ def pack(system, vary: Mapping | None = None) -> Packed:
     """Pack one network (one run, or one run per entry of ``vary``) or a sequence of
     networks of one structure (one run each)."""
     if isinstance(system, (Network, CompiledSystem)):
-        return _pack_varied(as_system(system), vary or {})
+        sys = as_system(system)
+        if not vary:  # one run: the system's own arrays, as rows (no copies)
+            return Packed(ref=sys, systems=[sys], P2=sys.kdata[None, :], IX2=sys.kindex[None, :],
+                          bounds=sys.bounds[None, :], uforce2=sys.forces[None, :])
+        return _pack_varied(sys, vary)
     if vary:
         raise InerterValueError("`vary` takes one network, not a sequence of them.")
     syss = _same_structure(system)

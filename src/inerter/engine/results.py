@@ -2,6 +2,7 @@
 (steady-state measures of many runs) and the per-run :class:`Status`."""
 from __future__ import annotations
 
+import contextlib
 import enum
 from dataclasses import dataclass, field, fields
 
@@ -187,6 +188,29 @@ def _driven_kinematics(sys: CompiledSystem, t):
     return tuple(np.column_stack([o[i] for o in out]) for i in range(3))
 
 
+def _quiet(status):
+    """No floating-point warnings for a diverged run (its status says so, and its values
+    are not to be used); for a good run, numpy's settings as they are."""
+    if status == Status.OK:
+        return contextlib.nullcontext()
+    return np.errstate(over="ignore", invalid="ignore")
+
+
+def _element_forces(sys, forces, x, v, a, PHI, UHIST, rel):
+    """Every element's tension [N] into ``forces``."""
+    for el in sys.network.elements.values():
+        if isinstance(el, Spring):
+            forces[el.name] = el.k * rel(x, el)
+        elif isinstance(el, Damper):
+            forces[el.name] = el.c * rel(v, el)
+        elif isinstance(el, Inerter):
+            forces[el.name] = el.b * rel(a, el)
+        elif isinstance(el, Friction):
+            forces[el.name] = PHI[:, sys.friction.index(el.name)].copy()
+        elif isinstance(el, ForceElement):
+            forces[el.name] = UHIST[:, sys.actuators.index(el.name)].copy()
+
+
 def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> SimulationResult:
     """A :class:`SimulationResult` from a kernel's :class:`~._layout.Trace` of free-node
     states: the driven nodes' kinematics, every element's force and the energies added."""
@@ -206,34 +230,24 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
             r = r - arr[:, index[el.j]]
         return r
 
+    status = _status(counters[2])
     forces = {}
-    for el in sys.network.elements.values():
-        if isinstance(el, Spring):
-            forces[el.name] = el.k * rel(x, el)
-        elif isinstance(el, Damper):
-            forces[el.name] = el.c * rel(v, el)
-        elif isinstance(el, Inerter):
-            forces[el.name] = el.b * rel(a, el)
-        elif isinstance(el, Friction):
-            forces[el.name] = PHI[:, sys.friction.index(el.name)].copy()
-        elif isinstance(el, ForceElement):
-            forces[el.name] = UHIST[:, sys.actuators.index(el.name)].copy()
-    with np.errstate(over="ignore", invalid="ignore"):  # (a diverged run: its status says so)
+    with _quiet(status):
+        _element_forces(sys, forces, x, v, a, PHI, UHIST, rel)
         stored = 0.5 * _quadratic(v, sys.M) + 0.5 * _quadratic(x, sys.K)
         stored = stored - stored[0]
-    energy = {
-        "damping_J": EN[:, 0].copy(),
-        "friction_J": EN[:, 1].copy(),
-        "actuators_J": EN[:, 2].copy(),
-        "input_J": EN[:, 3].copy(),
-        "stored_J": stored,
-    }
-    with np.errstate(over="ignore", invalid="ignore"):
+        energy = {
+            "damping_J": EN[:, 0].copy(),
+            "friction_J": EN[:, 1].copy(),
+            "actuators_J": EN[:, 2].copy(),
+            "input_J": EN[:, 3].copy(),
+            "stored_J": stored,
+        }
         energy["balance_J"] = energy["input_J"] - stored - EN[:, 0] - EN[:, 1] - EN[:, 2]
     return SimulationResult(
         time=t, coords=sys.coords, x=x, v=v, a=a, forces=forces, friction=sys.friction,
         modes=MODES.astype(np.int8), bounds=BOUNDS, energy=energy,
-        n_events=int(counters[0]), n_steps=int(counters[1]), status=_status(counters[2]),
+        n_events=int(counters[0]), n_steps=int(counters[1]), status=status,
         wall_time=wall, system=sys,
         controller_log={k: np.asarray(v) for k, v in (log or {}).items()},
     )

@@ -17,6 +17,7 @@ diffrax present theirs: small objects holding their options, or their names.
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -56,6 +57,10 @@ class Solver:
         raise NotImplementedError
 
 
+#: compiled system -> why Exact cannot take it (None: it can), asked once per system
+_EXACT_WHY: "weakref.WeakKeyDictionary[CompiledSystem, str | None]" = weakref.WeakKeyDictionary()
+
+
 @dataclass(frozen=True)
 class Exact(Solver):
     """The exact propagator: each mode's flow is the matrix exponential of its augmented
@@ -68,6 +73,14 @@ class Exact(Solver):
     name = "exact"
 
     def unsupported(self, sys):
+        try:
+            return _EXACT_WHY[sys]
+        except KeyError:
+            why = _EXACT_WHY[sys] = self._unsupported(sys)
+            return why
+
+    @staticmethod
+    def _unsupported(sys):
         kinds = set(sys.src_kind.tolist()) | set(sys.fsrc_kind.tolist())
         if not kinds <= set(EXACT_KINDS):
             return ("method 'exact' needs every source to be a Constant, Sine or MultiSine; "

@@ -45,9 +45,9 @@ N_MET = 6
 # quadrature channels: the four energies, then F^2, F a, a^2 of the probes
 N_CH = 7
 # rows of the scratch (scratch[0], one for all lanes): state, powers (N_GL x N_CH), -,
-# polynomial, -, -, the states at the Gauss-Legendre nodes, then the Taylor terms
-# (KMAX + 1, and the largest terms)
-S_Z, S_PW, S_CF, S_NODES, S_T = 0, 1, 3, 6, 6 + N_GL
+# polynomial, the candidates' relative velocities at an event (resolve), -, the states
+# at the Gauss-Legendre nodes, then the Taylor terms (KMAX + 1, and the largest terms)
+S_Z, S_PW, S_CF, S_W, S_NODES, S_T = 0, 1, 3, 4, 6, 6 + N_GL
 LANES = 32
 
 #: Where each part of the augmented state ``z`` is (all int):

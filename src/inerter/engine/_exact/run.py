@@ -25,7 +25,7 @@ from .._jit import njit, prange
 from .._layout import (H_NF, H_NP, H_NU, I_DEL, I_GF, I_GP, I_MINVG, MAX_EVENTS_PER_STEP,
                        STATUS_LCP, STATUS_NONFINITE, STATUS_OK, STATUS_ZENO, Trace)
 from .layout import (GL_W, GL_X, M_AA, M_DISS, M_DUR, M_FA, M_PEAK, M_SQ, N_CH, N_GL, N_MET,
-                     S_CF, S_NODES, S_PW, S_T, S_Z, borrowed, fill_state, workspace)
+                     S_CF, S_NODES, S_PW, S_T, S_W, S_Z, borrowed, fill_state, workspace)
 from .slots import build_step_forms, cached_slot, mode_code, slot
 from .taylor import coeffs, dot, horner, poly, poly_peak, powers4, root_in_scan, scan8, taylor
 
@@ -52,9 +52,11 @@ def resolve(l, z, modes, ws):
     M = mats[l]
     WR = sources[l, 3 * npr + nfs:3 * npr + nfs + ng]
     AP = sources[l, 2 * npr:3 * npr]
-    Z = np.empty(ng, dtype=np.int64)
-    S = np.empty(ng, dtype=np.int64)
-    wz = np.empty(ng)
+    # (one allocation: the event path is hot, and each array is a heap allocation)
+    ZS = np.empty(2 * ng, dtype=np.int64)
+    Z = ZS[:ng]
+    S = ZS[ng:]
+    wz = ws.scratch[0, S_W]
     nZ = 0
     for e in range(ng):
         w = dot(WR[e], z, na)
