@@ -39,13 +39,23 @@ Compiled kernels (numba, ``cache=True``; ``INERTER_NO_JIT=1`` runs them as Pytho
 
 How to add an element kind
 --------------------------
-1. :mod:`inerter.network`: its dataclass and ``Network.add_...``.
-2. ``compile``: its entry in ``_FIELD`` (the parameter and the matrix it enters, M, C
-   or K; ``_stamps`` then assembles it and ``vary`` can set it per run).
-3. ``results.finish``: its force from the trace.
-A kind with its own state or its own nonsmooth law adds that law to ``_coulomb`` (the
-mode rule) and its rows to ``_exact/slots.py`` and ``_rk/step.py``; everything else
-(packing, batches, sweeps) follows from the packed arrays.
+A *linear* kind (it enters M, C or K with one parameter) is one line: its class in
+:mod:`inerter.network` (with ``Network.add_...``) and its entry in ``compile._FIELD``
+(the parameter and the matrix).  ``compile._stamps`` then assembles it, ``vary`` can set
+it per run, and everything else (both solvers, packing, batches, sweeps) follows from
+the packed matrices; its force is one branch of ``results._element_forces`` and its
+power falls into the damping channel (C) or the stored energy (M, K) by itself.
+
+A kind with a law of its own (a state, a nonsmooth force) touches, in this order:
+
+1. its stamp: how it enters the state (``compile`` and ``_layout.pack``/``unpack``: new
+   state rows, parameters and index entries);
+2. its force law: a right-hand side term in ``_rk/step.py`` and the rows of a mode in
+   ``_exact/slots.py`` (``mode_rows``) where the law is linear per mode;
+3. its events, if any: the event functions and the mode rule in ``_coulomb`` (both
+   methods read it), and the event rows of ``_exact/slots.py`` (``_event_rows``);
+4. its energy term: the power channels (``_exact/slots.py`` ``power_forms_of``, the same
+   terms in ``_rk/step.py``) and its column in ``results.finish``.
 """
 from __future__ import annotations
 
