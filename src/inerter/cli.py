@@ -678,7 +678,13 @@ def sweep(config, output, scheduler, **flags):
               help="Inertance b [kg] (held fixed unless --fit-inertance; prototype 600).")
 @click.option("--transient", type=float, default=None, callback=_nonneg,
               help="Seconds excluded at the start of each record (default one period, >= 1 s).")
-def identify(records, output, plot, report_path, friction, fit_inertance, inertance, transient):
+@click.option("--columns", default=None,
+              help="Map the records' own columns and units onto the package's: "
+              "NAME=COLUMN[*SCALE],... with NAME in time_s, x1_m (or displacement_m), "
+              "velocity_m_s, force_N, current_A, voltage_V; e.g. "
+              "time_s=t,displacement_m=D*0.01,force_N=F.")
+def identify(records, output, plot, report_path, friction, fit_inertance, inertance, transient,
+             columns):
     """Fit eq. 7 (k_s, c_s, F_MR per current, offset) to measured rig RECORDS (CSV).
 
     Each CSV needs time_s, x1_m, force_N and may have current_A (else the file name is the
@@ -686,9 +692,10 @@ def identify(records, output, plot, report_path, friction, fit_inertance, inerta
     friction first, as the paper does, and is left out of the joint fit.
     """
     from .identify import identify_rig
-    from .io import read_record, save_figure, write_text
+    from .io import parse_column_map, read_record, save_figure, write_text
 
-    ident = identify_rig([read_record(p) for p in records], friction=friction,
+    cmap = parse_column_map(columns) if columns is not None else None
+    ident = identify_rig([read_record(p, columns=cmap) for p in records], friction=friction,
                          fit_inertance=fit_inertance, inertance=inertance, transient=transient)
     fit = ident.fit
     write_text(ident.to_json(), output)

@@ -107,6 +107,58 @@ import numpy as _np
 
 REQUIRED_COLUMNS = ("time_s", "x1_m", "force_N")
 MIN_SAMPLES = 50
+#: The canonical columns of a record (what ``columns=`` maps a file's columns onto):
+#: name -> what it is.  ``displacement_m`` is another name of ``x1_m``.
+RECORD_COLUMNS = {
+    "time_s": "time [s]",
+    "x1_m": "displacement of the driven end [m]",
+    "velocity_m_s": "its velocity [m/s]",
+    "force_N": "measured force [N]",
+    "current_A": "coil current [A], constant within a record",
+    "voltage_V": "command voltage [V], a time series",
+}
+_COLUMN_ALIASES = {"displacement_m": "x1_m"}
+
+
+def parse_column_map(text: str, *, what: str = "--columns") -> dict:
+    """``"time_s=t,displacement_m=D*0.01,force_N=F"`` -> ``{canonical: (column, scale)}``.
+
+    Each entry is ``NAME=COLUMN`` or ``NAME=COLUMN*SCALE`` with ``NAME`` one of
+    :data:`RECORD_COLUMNS` (or ``displacement_m``), ``COLUMN`` the file's column and
+    ``SCALE`` the factor to SI (``D*0.01``: centimetres to metres).  ``what`` names the
+    argument in the errors.
+    """
+    out = {}
+    if not isinstance(text, str) or not text.strip():
+        raise InerterValueError(f"{what}: empty; give NAME=COLUMN[*SCALE],... .")
+    for item in text.split(","):
+        item = item.strip()
+        name, eq, src = item.partition("=")
+        name, src = name.strip(), src.strip()
+        if not eq or not name or not src:
+            raise InerterValueError(f"{what}: {item!r} is not NAME=COLUMN[*SCALE].")
+        canon = _COLUMN_ALIASES.get(name, name)
+        if canon not in RECORD_COLUMNS:
+            raise InerterValueError(
+                f"{what}: unknown name {name!r} (use {', '.join([*RECORD_COLUMNS, *_COLUMN_ALIASES])}).")
+        if canon in out:
+            raise InerterValueError(f"{what}: {name!r} is given twice.")
+        col, star, scale = src.rpartition("*") if "*" in src else (src, "", "")
+        col = col.strip()
+        factor = 1.0
+        if star:
+            try:
+                factor = float(scale)
+            except ValueError:
+                raise InerterValueError(f"{what}: scale {scale.strip()!r} of {name!r} is not a "
+                                        "number.") from None
+            if not _math.isfinite(factor) or factor == 0.0:
+                raise InerterValueError(f"{what}: scale of {name!r} must be finite and nonzero, "
+                                        f"got {scale.strip()!r}.")
+        if not col:
+            raise InerterValueError(f"{what}: {item!r} names no column.")
+        out[canon] = (col, factor)
+    return out
 
 
 @_dataclass(frozen=True, eq=False)
@@ -125,6 +177,10 @@ class Record:
         Load-cell force at the fixed end [N].
     current : float or None
         Coil current [A] from the ``current_A`` column (constant within a record).
+    velocity : ndarray or None
+        Measured velocity of the driven end [m/s], where the record has one.
+    voltage : ndarray or None
+        Command voltage [V] per sample, where the record has one.
     """
 
     name: str
@@ -132,6 +188,8 @@ class Record:
     x1: _np.ndarray
     force: _np.ndarray
     current: float | None = None
+    velocity: _np.ndarray | None = None
+    voltage: _np.ndarray | None = None
 
     @property
     def duration(self) -> float:
@@ -147,14 +205,24 @@ def _bad(path, msg):
     return InerterValueError(f"{path}: {msg}")
 
 
-def read_record(path, *, min_samples: int = MIN_SAMPLES) -> Record:
+def read_record(path, *, columns: dict | str | None = None,
+                min_samples: int = MIN_SAMPLES) -> Record:
     """Read a rig record (CSV) as a data logger writes it.
 
     Columns ``time_s``, ``x1_m`` and ``force_N`` are required, ``current_A`` optional;
-    other columns are ignored, lines starting with ``#`` and blank lines skipped.
+    other columns are ignored, lines starting with ``#`` and blank lines skipped, and a
+    trailing comma on every line (an empty last field) is allowed.
+
+    ``columns`` maps a file of any column names and units onto these (a
+    :func:`parse_column_map` string or its dict): then ``time_s`` and ``force_N`` are
+    required, and ``x1_m`` or ``velocity_m_s`` (a displacement integrated from the
+    velocity when only that is given, starting at 0); ``velocity_m_s`` and ``voltage_V``
+    are kept as time series.
+
     Every problem is an :class:`InerterValueError` naming the file (and the line and
     column where it applies).
     """
+    cmap = parse_column_map(columns) if isinstance(columns, str) else columns
     p = Path(path)
     if not p.exists():
         raise _bad(p, "no such file.")
@@ -176,15 +244,24 @@ def read_record(path, *, min_samples: int = MIN_SAMPLES) -> Record:
         for sep, name in ((";", "semicolons"), ("\t", "tabs"), ("|", "bars")):
             if sep in header_text:
                 raise _bad(p, f"line {hline}: columns are separated by {name}; use commas.")
-    missing = [c for c in REQUIRED_COLUMNS if c not in header]
+    if cmap is None:  # the package's own names, in SI
+        cmap = {c: (c, 1.0) for c in (*REQUIRED_COLUMNS, "current_A") if c in header}
+        required = REQUIRED_COLUMNS
+        missing = [c for c in REQUIRED_COLUMNS if c not in header]
+    else:
+        required = ("time_s", "force_N")
+        missing = [f"{c} (mapped to none)" for c in required if c not in cmap]
+        if "x1_m" not in cmap and "velocity_m_s" not in cmap:
+            missing.append("x1_m or velocity_m_s (mapped to none)")
+        missing += [f"{src} (for {c})" for c, (src, _) in cmap.items() if src not in header]
     if missing:
         raise _bad(p, f"line {hline}: missing required column(s) {', '.join(missing)} "
-                   f"(found {', '.join(header) or 'none'}).")
-    dup = sorted({h for h in header if header.count(h) > 1})
+                   f"(found {', '.join(h for h in header if h) or 'none'}).")
+    dup = sorted({h for h in header if h and header.count(h) > 1})
     if dup:
         raise _bad(p, f"line {hline}: duplicated column(s) {', '.join(dup)}.")
-    cols = [c for c in (*REQUIRED_COLUMNS, "current_A") if c in header]
-    idx = {c: header.index(c) for c in cols}
+    cols = list(cmap)
+    idx = {c: header.index(cmap[c][0]) for c in cols}
     data = {c: [] for c in cols}
     rows = lines[1:]
     if not rows:
@@ -197,11 +274,14 @@ def read_record(path, *, min_samples: int = MIN_SAMPLES) -> Record:
             try:
                 v = float(cell)
             except ValueError:
-                raise _bad(p, f"line {n}, column {c}: {cell!r} is not a number.") from None
+                raise _bad(p, f"line {n}, column {cmap[c][0]}: {cell!r} is not a number."
+                           ) from None
             if not _math.isfinite(v):
-                raise _bad(p, f"line {n}, column {c}: {cell!r} is not finite.")
+                raise _bad(p, f"line {n}, column {cmap[c][0]}: {cell!r} is not finite.")
             data[c].append(v)
-    t = _np.array(data["time_s"])
+    data = {c: _np.array(v) * cmap[c][1] if cmap[c][1] != 1.0 else _np.array(v)
+            for c, v in data.items()}
+    t = data["time_s"]
     if t.size < min_samples:
         raise _bad(p, f"has {t.size} samples; at least {min_samples} are needed.")
     dt = _np.diff(t)
@@ -211,7 +291,7 @@ def read_record(path, *, min_samples: int = MIN_SAMPLES) -> Record:
                    f"({t[k]!r} then {t[k + 1]!r}).")
     current = None
     if "current_A" in data:
-        cur = _np.array(data["current_A"])
+        cur = data["current_A"]
         lo, hi = float(cur.min()), float(cur.max())
         if hi - lo > 1e-3 * max(1.0, abs(hi)):
             raise _bad(p, f"column current_A: mixed currents within one record ({lo:g} to {hi:g} "
@@ -219,8 +299,13 @@ def read_record(path, *, min_samples: int = MIN_SAMPLES) -> Record:
         if lo < 0:
             raise _bad(p, f"column current_A: negative current {lo:g} A.")
         current = float(_np.median(cur))
-    return Record(name=p.name, time=t, x1=_np.array(data["x1_m"]), force=_np.array(data["force_N"]),
-                  current=current)
+    vel = data.get("velocity_m_s")
+    if "x1_m" in data:
+        x1 = data["x1_m"]
+    else:  # (the trapezoidal integral of the velocity, from 0)
+        x1 = _np.concatenate([[0.0], _np.cumsum(0.5 * (vel[1:] + vel[:-1]) * _np.diff(t))])
+    return Record(name=p.name, time=t, x1=x1, force=data["force_N"], current=current,
+                  velocity=vel, voltage=data.get("voltage_V"))
 
 
 def write_record(record: Record, path) -> Path:
