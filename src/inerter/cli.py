@@ -683,18 +683,40 @@ def sweep(config, output, scheduler, **flags):
               "NAME=COLUMN[*SCALE],... with NAME in time_s, x1_m (or displacement_m), "
               "velocity_m_s, force_N, current_A, voltage_V; e.g. "
               "time_s=t,displacement_m=D*0.01,force_N=F.")
+@click.option("--model", default="eq7", show_default=True,
+              help="eq7 (the paper's eq. 7 fit), or one or more of bingham, bouc-wen, spencer "
+              "(comma-separated: fitted side by side and compared).")
+@click.option("--validate", type=click.Path(dir_okay=False), default=None,
+              help="A second record to judge the --model fits on (default: the held-out end "
+              "of the record).")
+@click.option("--train-fraction", type=float, default=None,
+              help="Share of the record the --model fits see (default 0.6; 1 with --validate).")
 def identify(records, output, plot, report_path, friction, fit_inertance, inertance, transient,
-             columns):
-    """Fit eq. 7 (k_s, c_s, F_MR per current, offset) to measured rig RECORDS (CSV).
+             columns, model, validate, train_fraction):
+    """Fit eq. 7 (k_s, c_s, F_MR per current, offset) to measured rig RECORDS (CSV), or
+    with --model the phenomenological MR-damper models to one record.
 
-    Each CSV needs time_s, x1_m, force_N and may have current_A (else the file name is the
-    current level's key).  A slow (<= 0.2 Hz) record at 0 A, if present, gives the
-    friction first, as the paper does, and is left out of the joint fit.
+    For eq. 7 each CSV needs time_s, x1_m, force_N and may have current_A (else the file
+    name is the current level's key).  A slow (<= 0.2 Hz) record at 0 A, if present,
+    gives the friction first, as the paper does, and is left out of the joint fit.
+
+    With --model bingham,bouc-wen,spencer (any of them) the record needs a velocity and
+    a command voltage as well (--columns maps them); each model is fitted to the first
+    --train-fraction of it and judged on the rest, or on --validate OTHER.csv.
     """
-    from .identify import identify_rig
     from .io import parse_column_map, read_record, save_figure, write_text
 
     cmap = parse_column_map(columns) if columns is not None else None
+    names = [m.strip() for m in model.split(",") if m.strip()]
+    if names != ["eq7"]:
+        return _identify_models(records, names, cmap, validate, train_fraction, output, plot,
+                                report_path, friction=friction, fit_inertance=fit_inertance,
+                                inertance=inertance, transient=transient)
+    if validate is not None or train_fraction is not None:
+        raise click.UsageError("--validate and --train-fraction are for --model bingham, "
+                               "bouc-wen or spencer (eq7 fits every record).")
+    from .identify import identify_rig
+
     ident = identify_rig([read_record(p, columns=cmap) for p in records], friction=friction,
                          fit_inertance=fit_inertance, inertance=inertance, transient=transient)
     fit = ident.fit
@@ -711,6 +733,70 @@ def identify(records, output, plot, report_path, friction, fit_inertance, inerta
                f"{ident.friction_note}; " + ", ".join(
                    f"F_MR[{lvl}] = {fit.values[f'mr_force_N[{lvl}]']:.1f} N"
                    for lvl in sorted(set(fit.levels.values()))))
+
+
+def _identify_models(records, names, cmap, validate, train_fraction, output, plot, report_path,
+                     **eq7_only):
+    from .io import read_record, save_figure, write_text
+    from .mrmodels import MODELS, compare_models
+
+    given = [f"--{k.replace('_', '-')}" for k, v in eq7_only.items() if v not in (None, False)]
+    if given:
+        raise click.UsageError(f"{', '.join(given)} apply to --model eq7 only.")
+    unknown = [m for m in names if m not in MODELS]
+    if unknown or not names:
+        raise click.BadParameter(f"unknown model(s) {', '.join(unknown) or '(none)'}; use eq7 or "
+                                 f"any of {', '.join(MODELS)}.", param_hint="'--model'")
+    if len(records) != 1:
+        raise click.UsageError(f"--model {','.join(names)} fits one record (got {len(records)}); "
+                               "give a second one with --validate.")
+    rec = read_record(records[0], columns=cmap)
+    other = read_record(validate, columns=cmap) if validate else None
+    comp = compare_models(names, rec, train_fraction=train_fraction, validate=other)
+    write_text(comp.to_json(), output)
+    if report_path:
+        write_text(comp.to_markdown(), report_path)
+    if plot:
+        from .plotting import model_comparison_figure
+
+        target = other or rec
+        preds = {m: f.force(target.time, target.x1, target.velocity, target.voltage)
+                 for m, f in comp.fits.items()}
+        fig, _ = model_comparison_figure(target, preds)
+        save_figure(fig, plot, dpi=100)
+    click.echo(f"wrote {output}: " + ", ".join(
+        f"{m} NRMSE {f.nrmse_train:.3f} train / "
+        + ("-" if f.nrmse_validation is None else f"{f.nrmse_validation:.3f}") + " validation"
+        for m, f in comp.fits.items()) + f"; best {comp.best}")
+
+
+@cli.command()
+@click.argument("fit", type=click.Path(dir_okay=False))
+@click.argument("record", type=click.Path(dir_okay=False))
+@click.option("--columns", default=None, help="Column map of RECORD, as for identify.")
+@click.option("--model", default=None, help="Which model of FIT (default its best).")
+@click.option("--output", type=click.Path(dir_okay=False), required=True,
+              help="CSV with time_s, force_N (when measured) and predicted_force_N.")
+def predict(fit, record, columns, model, output):
+    """Predict a record's force with a model fitted by `identify --model` (prints the NRMSE)."""
+    import pandas as pd
+
+    from .io import parse_column_map, read_record, write_csv
+    from .mrmodels import load_fits, nrmse
+
+    fits = load_fits(fit)
+    name = model or fits["best"]
+    if name not in fits["fits"]:
+        raise click.BadParameter(f"{fit} has no fit of {name!r} (it has "
+                                 f"{', '.join(fits['fits'])}).", param_hint="'--model'")
+    rec = read_record(record, columns=parse_column_map(columns) if columns else None)
+    if rec.velocity is None or rec.voltage is None:
+        raise click.UsageError(f"{record}: predicting with {name!r} needs velocity_m_s and "
+                               "voltage_V columns (map them with --columns).")
+    f = fits["fits"][name].force(rec.time, rec.x1, rec.velocity, rec.voltage)
+    write_csv(pd.DataFrame({"time_s": rec.time, "force_N": rec.force, "predicted_force_N": f}),
+              output)
+    click.echo(f"wrote {output}: {name} NRMSE {nrmse(rec.force, f):.3f} on {rec.name}")
 
 
 @cli.command()

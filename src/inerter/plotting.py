@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["rig_loops", "force_time", "fit_overlay", "tracking_figure",
-           "isolator_figure", "transmissibility_figure", "road_figure", "ride_figure"]
+           "isolator_figure", "transmissibility_figure", "road_figure", "ride_figure",
+           "model_comparison_figure"]
 
 
 def _mpl():
@@ -256,3 +257,35 @@ def ride_figure(ride, *, seconds: float = 5.0, axes=None):
     axes[0].set_title(f"quarter car, controller {ride.controller}", fontsize=10)
     fig.tight_layout()
     return fig, np.asarray(axes)
+
+
+def model_comparison_figure(record, predictions: dict, *, window: tuple | None = None,
+                            axes=None):
+    """Measured against predicted force for several models (``predictions``: name ->
+    force [N] on ``record.time``): a time trace over ``window`` (s, default the last
+    second), and the force-velocity and force-displacement loops over it."""
+    plt = _mpl()
+    if axes is None:
+        fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+    else:
+        fig = axes[0].figure
+    t = record.time
+    lo, hi = window if window is not None else (t[-1] - 1.0, t[-1])
+    sel = (t >= lo) & (t <= hi)
+    axes[0].plot(t[sel], record.force[sel] / 1e3, color="0.55", lw=1.6, label="measured")
+    axes[1].plot(record.velocity[sel], record.force[sel] / 1e3, ".", ms=1.0, color="0.6")
+    axes[2].plot(record.x1[sel] * 1e3, record.force[sel] / 1e3, ".", ms=1.0, color="0.6")
+    for name, f in predictions.items():
+        axes[0].plot(t[sel], f[sel] / 1e3, lw=0.8, label=name)
+        axes[1].plot(record.velocity[sel], f[sel] / 1e3, lw=0.5)
+        axes[2].plot(record.x1[sel] * 1e3, f[sel] / 1e3, lw=0.5)
+    axes[0].set_xlabel("time [s]")
+    axes[1].set_xlabel("velocity [m/s]")
+    axes[2].set_xlabel("displacement [mm]")
+    for ax in axes:
+        ax.set_ylabel("force [kN]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    axes[0].set_title(f"{record.name}: {lo:.2f}-{hi:.2f} s", fontsize=9)
+    fig.tight_layout()
+    return fig, axes

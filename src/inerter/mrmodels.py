@@ -1,0 +1,484 @@
+"""Phenomenological MR-damper models driven by a measured motion, and their fits.
+
+The force of a real MR device (a damper, or the SAI's MR element) shows what eq. 7's
+rigid Coulomb element cannot: hysteresis at the velocity reversals, a pre-yield
+(visco-elastic) region and a lag of the force behind its command.  The models the field
+uses for it, each driven here by a record's displacement ``x`` [m], velocity ``ẋ``
+[m/s] and command voltage ``v`` [V] (Spencer, Dyke, Sain & Carlson 1997, *J. Eng.
+Mech.* 123:230), with the command filtered ``u̇ = −η (u − v)`` and every voltage-
+dependent parameter affine in ``u`` (``c0 = c0a + c0b u`` ...):
+
+``"bingham"``
+    ``F = (fca + fcb u)·sgn(ẋ) + (c0a + c0b u) ẋ + f0``: Coulomb friction and a dashpot.
+``"bouc-wen"``
+    ``F = (c0a + c0b u) ẋ + k0 (x − x0) + (αa + αb u) z``,
+    ``ż = −γ |ẋ| z |z|^(n−1) − β ẋ |z|^n + A ẋ``: hysteresis through the evolutionary
+    variable ``z`` [m].
+``"spencer"``
+    the modified Bouc–Wen model: the Bouc–Wen element acts on ``x − y``, an internal
+    coordinate ``y`` behind a dashpot ``c1 = c1a + c1b u`` (the roll-off at low
+    velocity): ``ẏ = (α z + c0 ẋ + k0 (x − y)) / (c0 + c1)``,
+    ``ż = −γ |ẋ − ẏ| z |z|^(n−1) − β (ẋ − ẏ) |z|^n + A (ẋ − ẏ)``,
+    ``F = c1 ẏ + k1 (x − x0)``.
+
+``n`` is 2 (as Spencer et al. fix it).  The states are integrated by a compiled
+fourth-order Runge–Kutta loop with ``substeps`` steps per sample and the drive
+interpolated linearly between samples (the record's own resolution), so a fit of the
+74 000-sample record costs seconds, not a Python loop per sample.
+
+Units are SI throughout (Spencer et al. give N, cm, s: ``N·s/cm`` is 100 N·s/m,
+``cm⁻²`` is 1e4 m⁻²).
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._errors import InerterValueError
+from .engine._jit import njit
+
+__all__ = ["MODELS", "ModelFit", "ModelComparison", "compare_models", "fit_model", "load_fits",
+           "model_force", "nrmse"]
+
+
+@dataclass(frozen=True)
+class _Model:
+    """A model's parameters: names (with units), bounds and the starting values (SI)."""
+
+    name: str
+    params: tuple  # names, in the kernel's order
+    units: tuple
+    start: tuple  # Spencer et al. (1997), in SI
+    lower: tuple
+    upper: tuple
+    needs_voltage: bool = True
+
+
+_INF = np.inf
+MODELS = {
+    "bingham": _Model(
+        "bingham", ("fca", "fcb", "c0a", "c0b", "f0", "eta"),
+        ("N", "N/V", "N s/m", "N s/m/V", "N", "1/s"),
+        (300.0, 600.0, 2.0e3, 4.0e3, 0.0, 190.0),
+        (0.0, 0.0, 0.0, 0.0, -_INF, 1.0), (_INF,) * 4 + (_INF, 1e4)),
+    "bouc-wen": _Model(
+        "bouc-wen", ("c0a", "c0b", "k0", "x0", "alpha_a", "alpha_b", "gamma", "beta", "A", "eta"),
+        ("N s/m", "N s/m/V", "N/m", "m", "N/m", "N/m/V", "1/m^2", "1/m^2", "-", "1/s"),
+        (2.1e3, 3.5e2, 4.69e3, 0.0, 1.4e4, 6.95e4, 3.63e6, 3.63e6, 301.0, 190.0),
+        (0.0, 0.0, 0.0, -0.1, 0.0, 0.0, 0.0, -_INF, 0.0, 1.0),
+        (_INF, _INF, _INF, 0.1, _INF, _INF, _INF, _INF, _INF, 1e4)),
+    "spencer": _Model(
+        "spencer", ("c0a", "c0b", "k0", "c1a", "c1b", "k1", "x0", "alpha_a", "alpha_b",
+                    "gamma", "beta", "A", "eta"),
+        ("N s/m", "N s/m/V", "N/m", "N s/m", "N s/m/V", "N/m", "m", "N/m", "N/m/V", "1/m^2",
+         "1/m^2", "-", "1/s"),
+        (2.1e3, 3.5e2, 4.69e3, 2.83e4, 2.95e2, 5.0e2, 0.0, 1.4e4, 6.95e4, 3.63e6, 3.63e6,
+         301.0, 190.0),
+        (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -0.1, 0.0, 0.0, 0.0, -_INF, 0.0, 1.0),
+        (_INF, _INF, _INF, _INF, _INF, _INF, 0.1, _INF, _INF, _INF, _INF, _INF, 1e4)),
+}
+
+
+# ------------------------------------------------------------------ compiled loops
+@njit
+def _bingham(p, t, x, v, volt, n_sub, out):
+    fca, fcb, c0a, c0b, f0, eta = p[0], p[1], p[2], p[3], p[4], p[5]
+    u = volt[0]
+    for k in range(t.size):
+        if k > 0:  # the filter, exact for a command held linear over the sample
+            h = t[k] - t[k - 1]
+            e = math.exp(-eta * h)
+            g = (1.0 - e) / (eta * h) if eta * h > 1e-12 else 1.0 - 0.5 * eta * h
+            u = volt[k] + (u - volt[k - 1]) * e - (volt[k] - volt[k - 1]) * g
+        s = 1.0 if v[k] > 0.0 else (-1.0 if v[k] < 0.0 else 0.0)
+        out[k] = (fca + fcb * u) * s + (c0a + c0b * u) * v[k] + f0
+
+
+@njit
+def _rates(spencer, p, xk, vk, uk, y, z):
+    """(ẏ, ż) of the Spencer model (``spencer``) or of the Bouc–Wen model (ẏ = ẋ)."""
+    if spencer:
+        c0 = p[0] + p[1] * uk
+        c1 = p[3] + p[4] * uk
+        al = p[7] + p[8] * uk
+        gam, bet, A = p[9], p[10], p[11]
+        yd = (al * z + c0 * vk + p[2] * (xk - y)) / (c0 + c1)
+        w = vk - yd
+    else:
+        gam, bet, A = p[6], p[7], p[8]
+        yd = vk
+        w = vk
+    zd = -gam * abs(w) * z * abs(z) - bet * w * z * z + A * w  # (n = 2)
+    return yd, zd
+
+
+@njit
+def _hysteretic(spencer, p, t, x, v, volt, n_sub, out):
+    """RK4 on (u, y, z), ``n_sub`` steps per sample, the drive linear in between."""
+    eta = p[12] if spencer else p[9]
+    u = volt[0]
+    y = x[0]
+    z = 0.0
+    for k in range(t.size):
+        if k > 0:
+            h = (t[k] - t[k - 1]) / n_sub
+            for j in range(n_sub):
+                s0 = j / n_sub
+                sm = (j + 0.5) / n_sub
+                s1 = (j + 1.0) / n_sub
+                xa = x[k - 1] + (x[k] - x[k - 1]) * s0
+                xm = x[k - 1] + (x[k] - x[k - 1]) * sm
+                xb = x[k - 1] + (x[k] - x[k - 1]) * s1
+                va = v[k - 1] + (v[k] - v[k - 1]) * s0
+                vm = v[k - 1] + (v[k] - v[k - 1]) * sm
+                vb = v[k - 1] + (v[k] - v[k - 1]) * s1
+                ca = volt[k - 1] + (volt[k] - volt[k - 1]) * s0
+                cm = volt[k - 1] + (volt[k] - volt[k - 1]) * sm
+                cb = volt[k - 1] + (volt[k] - volt[k - 1]) * s1
+                u1 = -eta * (u - ca)
+                y1, z1 = _rates(spencer, p, xa, va, u, y, z)
+                uu = u + 0.5 * h * u1
+                u2 = -eta * (uu - cm)
+                y2, z2 = _rates(spencer, p, xm, vm, uu, y + 0.5 * h * y1, z + 0.5 * h * z1)
+                uu = u + 0.5 * h * u2
+                u3 = -eta * (uu - cm)
+                y3, z3 = _rates(spencer, p, xm, vm, uu, y + 0.5 * h * y2, z + 0.5 * h * z2)
+                uu = u + h * u3
+                u4 = -eta * (uu - cb)
+                y4, z4 = _rates(spencer, p, xb, vb, uu, y + h * y3, z + h * z3)
+                u += h / 6.0 * (u1 + 2.0 * u2 + 2.0 * u3 + u4)
+                y += h / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4)
+                z += h / 6.0 * (z1 + 2.0 * z2 + 2.0 * z3 + z4)
+        if spencer:
+            yd, _ = _rates(spencer, p, x[k], v[k], u, y, z)
+            out[k] = (p[3] + p[4] * u) * yd + p[5] * (x[k] - p[6])
+        else:
+            out[k] = (p[0] + p[1] * u) * v[k] + p[2] * (x[k] - p[3]) + (p[4] + p[5] * u) * z
+
+
+def model_force(model: str, params, time, displacement, velocity, voltage=None, *,
+                substeps: int = 4) -> np.ndarray:
+    """The force [N] of ``model`` (:data:`MODELS`) with ``params`` (a mapping by name or
+    a sequence in the model's order, SI) driven by the measured ``displacement`` [m],
+    ``velocity`` [m/s] and command ``voltage`` [V] at ``time`` [s] (zero voltage when
+    None); ``substeps`` Runge–Kutta steps per sample."""
+    spec = _spec(model)
+    p = _param_vector(spec, params)
+    t = np.ascontiguousarray(time, dtype=float)
+    x = np.ascontiguousarray(displacement, dtype=float)
+    v = np.ascontiguousarray(velocity, dtype=float)
+    c = np.zeros_like(t) if voltage is None else np.ascontiguousarray(voltage, dtype=float)
+    if not (t.shape == x.shape == v.shape == c.shape) or t.ndim != 1 or t.size < 2:
+        raise InerterValueError("time, displacement, velocity and voltage must be 1-D arrays "
+                                "of one length (>= 2).")
+    if not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise InerterValueError(f"`substeps` must be an integer >= 1, got {substeps!r}.")
+    out = np.empty_like(t)
+    if spec.name == "bingham":
+        _bingham(p, t, x, v, c, int(substeps), out)
+    else:
+        _hysteretic(spec.name == "spencer", p, t, x, v, c, int(substeps), out)
+    if not np.all(np.isfinite(out)):
+        raise InerterValueError(f"model {model!r}: the force overflowed with these parameters "
+                                "(try more `substeps`).")
+    return out
+
+
+def _spec(model) -> _Model:
+    try:
+        return MODELS[model]
+    except (KeyError, TypeError):
+        raise InerterValueError(f"unknown model {model!r} (use {', '.join(MODELS)}).") from None
+
+
+def _param_vector(spec: _Model, params) -> np.ndarray:
+    if isinstance(params, dict):
+        unknown = set(params) - set(spec.params)
+        if unknown:
+            raise InerterValueError(f"model {spec.name!r} has no parameter(s) "
+                                    f"{', '.join(sorted(unknown))} ({', '.join(spec.params)}).")
+        p = np.array([float(params.get(n, s)) for n, s in zip(spec.params, spec.start)])
+    else:
+        p = np.asarray(params, dtype=float).ravel()
+        if p.size != len(spec.params):
+            raise InerterValueError(f"model {spec.name!r} takes {len(spec.params)} parameters "
+                                    f"({', '.join(spec.params)}), got {p.size}.")
+    if not np.all(np.isfinite(p)):
+        raise InerterValueError(f"model {spec.name!r}: parameters must be finite.")
+    return p
+
+
+def nrmse(measured, predicted) -> float:
+    """RMS of the error over the RMS of the measured force around its mean (0: perfect,
+    1: no better than the mean)."""
+    m = np.asarray(measured, dtype=float)
+    return float(np.sqrt(np.mean((np.asarray(predicted) - m) ** 2)) / np.std(m))
+
+
+@dataclass
+class ModelFit:
+    """A fitted model: ``values`` (SI, by name), the train/validation NRMSE, the
+    information criteria of the training fit and how long it took."""
+
+    model: str
+    values: dict
+    units: dict
+    nrmse_train: float
+    nrmse_validation: float | None
+    aic: float
+    bic: float
+    n_train: int
+    fit_time_s: float
+    message: str = ""
+    stderr: dict = field(default_factory=dict)
+    held: tuple = ()
+
+    def to_dict(self) -> dict:
+        """JSON-ready: ``parameters`` (value, stderr, unit; ``held`` ones have no stderr),
+        the errors and criteria."""
+        return {
+            "model": self.model,
+            "parameters": {k: {"value": v, "stderr": self.stderr.get(k), "unit": self.units[k],
+                               "held": k in self.held} for k, v in self.values.items()},
+            "nrmse_train": self.nrmse_train,
+            "nrmse_validation": self.nrmse_validation,
+            "aic": self.aic,
+            "bic": self.bic,
+            "n_train": self.n_train,
+            "fit_time_s": self.fit_time_s,
+            "message": self.message,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ModelFit":
+        spec = _spec(d.get("model"))
+        try:
+            values = {k: float(d["parameters"][k]["value"]) for k in spec.params}
+        except (KeyError, TypeError, ValueError):
+            raise InerterValueError(f"fit of {spec.name!r}: parameters missing or not numbers "
+                                    f"(needs {', '.join(spec.params)}).") from None
+        return cls(spec.name, values, dict(zip(spec.params, spec.units)),
+                   d.get("nrmse_train", math.nan), d.get("nrmse_validation"),
+                   d.get("aic", math.nan), d.get("bic", math.nan), int(d.get("n_train", 0)),
+                   float(d.get("fit_time_s", 0.0)), d.get("message", ""),
+                   {k: d["parameters"][k].get("stderr") for k in spec.params},
+                   tuple(k for k in spec.params if d["parameters"][k].get("held")))
+
+    def force(self, time, displacement, velocity, voltage=None, substeps: int = 4):
+        """This model's force [N] along a motion (see :func:`model_force`)."""
+        return model_force(self.model, self.values, time, displacement, velocity, voltage,
+                           substeps=substeps)
+
+
+#: Parameters held at their start by default: Bouc-Wen's ``A`` is redundant with the
+#: scale of ``z`` (``α``, ``β``, ``γ`` absorb it), so fitting it too leaves the fit
+#: without a unique answer.
+DEFAULT_FIXED = {"bingham": (), "bouc-wen": ("A",), "spencer": ("A",)}
+
+
+def fit_model(model: str, record, *, train: slice | None = None,
+              validate: slice | None = None, start: dict | None = None, substeps: int = 4,
+              starts: int = 3, seed: int = 0, fixed: tuple | None = None) -> ModelFit:
+    """Fit ``model`` to a record's force (``record``: an :class:`~inerter.io.Record` with
+    a velocity, and a voltage for the voltage-dependent models) by
+    :func:`scipy.optimize.least_squares` within the model's bounds, from ``start`` (by
+    default Spencer et al.'s values) and ``starts - 1`` random perturbations of it (the
+    best is kept), the parameters in ``fixed`` (default :data:`DEFAULT_FIXED`) held;
+    judged on ``validate`` (samples the fit did not see: the model runs on
+    through the record, so its states at the validation samples are those the record
+    gives them)."""
+    from scipy.optimize import least_squares
+
+    spec = _spec(model)
+    if record.velocity is None:
+        raise InerterValueError(f"{record.name}: model {model!r} needs a velocity column.")
+    volt = record.voltage
+    if volt is None:
+        volt = np.zeros_like(record.time)
+    n = record.time.size
+    train = train if train is not None else slice(0, n)
+    tr = np.arange(n)[train]
+    if tr.size <= 3 * len(spec.params):
+        raise InerterValueError(f"{record.name}: {tr.size} training samples are too few for "
+                                f"{len(spec.params)} parameters of {model!r}.")
+    t, x, v = record.time, record.x1, record.velocity
+    F = record.force
+    p0 = _param_vector(spec, dict(start or {}))
+    lo = np.array(spec.lower, dtype=float)
+    hi = np.array(spec.upper, dtype=float)
+    p0 = np.clip(p0, lo, hi)
+    held = set(DEFAULT_FIXED[spec.name] if fixed is None else fixed)
+    if held - set(spec.params):
+        raise InerterValueError(f"model {model!r} has no parameter(s) "
+                                f"{', '.join(sorted(held - set(spec.params)))} to hold.")
+    free = np.array([n not in held for n in spec.params])
+    scale = np.where(np.abs(p0) > 0, np.abs(p0), 1.0)[free]
+    sl = slice(int(tr[0]), int(tr[-1]) + 1)
+
+    def full(q):
+        p = p0.copy()
+        p[free] = q * scale
+        return p
+
+    def resid(q):
+        try:
+            f = model_force(model, full(q), t[sl], x[sl], v[sl], volt[sl], substeps=substeps)
+        except InerterValueError:
+            return np.full(sl.stop - sl.start, 1e6)
+        return (f - F[sl]) / np.std(F[sl])
+
+    rng = np.random.default_rng(seed)
+    best = None
+    clock = _time.perf_counter()
+    qlo, qhi = lo[free] / scale, hi[free] / scale
+    for k in range(max(1, starts)):
+        q0 = p0[free] / scale
+        if k:
+            q0 = q0 * np.exp(rng.normal(0.0, 0.5, q0.size))
+            q0 = np.where(p0[free] == 0, rng.normal(0.0, 1e-3, q0.size), q0)
+        q0 = np.clip(q0, qlo, qhi)
+        sol = least_squares(resid, q0, bounds=(qlo, qhi), x_scale=1.0, diff_step=1e-4,
+                            max_nfev=200 * len(spec.params))
+        if best is None or sol.cost < best.cost:
+            best = sol
+    wall = _time.perf_counter() - clock
+    p = full(best.x)
+    # standard errors from the Jacobian at the optimum: cov = s^2 (J'J)^-1 (in the
+    # residual's units, scaled back to the parameters')
+    dof = max(1, (sl.stop - sl.start) - int(free.sum()))
+    s2 = 2.0 * best.cost / dof
+    stderr = dict.fromkeys(spec.params)
+    try:
+        cov = np.linalg.pinv(best.jac.T @ best.jac) * s2
+        for n_, se in zip(np.array(spec.params)[free], np.sqrt(np.abs(np.diag(cov))) * scale):
+            stderr[str(n_)] = float(se)
+    except np.linalg.LinAlgError:  # pragma: no cover - pinv does not raise in practice
+        pass
+    values = dict(zip(spec.params, map(float, p)))
+    f_tr = model_force(model, p, t[sl], x[sl], v[sl], volt[sl], substeps=substeps)
+    m = sl.stop - sl.start
+    rss = float(np.sum((f_tr - F[sl]) ** 2))
+    kpar = int(free.sum())
+    aic = m * math.log(rss / m) + 2 * kpar
+    bic = m * math.log(rss / m) + kpar * math.log(m)
+    e_tr = nrmse(F[sl], f_tr)
+    if e_tr >= 1.0:
+        raise InerterValueError(f"{record.name}: model {model!r} explains nothing of the force "
+                                f"(NRMSE {e_tr:.2f} on the training data).")
+    e_va = None
+    if validate is not None:  # one continuous run through both (the states carry over)
+        va = np.arange(n)[validate]
+        whole = slice(min(sl.start, int(va[0])), max(sl.stop, int(va[-1]) + 1))
+        f_all = model_force(model, p, t[whole], x[whole], v[whole], volt[whole],
+                            substeps=substeps)
+        e_va = nrmse(F[va], f_all[va - whole.start])
+    return ModelFit(model, values, dict(zip(spec.params, spec.units)), e_tr, e_va, aic, bic, m,
+                    wall, best.message, stderr=stderr, held=tuple(sorted(held)))
+
+
+@dataclass
+class ModelComparison:
+    """Several models fitted to one record (:func:`compare_models`): ``fits`` by model,
+    the training and validation samples, and the best model (least validation NRMSE,
+    else least BIC)."""
+
+    record: str
+    fits: dict
+    train: tuple
+    validation: tuple | None
+    validation_record: str | None = None
+
+    @property
+    def best(self) -> str:
+        if all(f.nrmse_validation is not None for f in self.fits.values()):
+            return min(self.fits, key=lambda m: self.fits[m].nrmse_validation)
+        return min(self.fits, key=lambda m: self.fits[m].bic)
+
+    def to_dict(self) -> dict:
+        return {"record": self.record, "train_samples": list(self.train),
+                "validation_samples": list(self.validation) if self.validation else None,
+                "validation_record": self.validation_record, "best_model": self.best,
+                "fits": {m: f.to_dict() for m, f in self.fits.items()}}
+
+    def to_json(self) -> str:
+        import json
+
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
+
+    def to_markdown(self) -> str:
+        rows = ["| model | parameters fitted | NRMSE train | NRMSE validation | AIC | BIC | "
+                "fit time [s] |", "|---|---|---|---|---|---|---|"]
+        for m, f in self.fits.items():
+            va = "-" if f.nrmse_validation is None else f"{f.nrmse_validation:.3f}"
+            rows.append(f"| {m} | {len(f.values) - len(f.held)} | {f.nrmse_train:.3f} | {va} | "
+                        f"{f.aic:.0f} | {f.bic:.0f} | {f.fit_time_s:.1f} |")
+        where = (f"the last {self.validation[1] - self.validation[0]} samples"
+                 if self.validation and not self.validation_record
+                 else (self.validation_record or "none"))
+        return (f"# Model identification: {self.record}\n\nTrained on samples "
+                f"{self.train[0]}-{self.train[1]}; validated on {where}. Best: "
+                f"**{self.best}**.\n\n" + "\n".join(rows) + "\n")
+
+
+def compare_models(models, record, *, train_fraction: float | None = None, validate=None,
+                   starts: int = 3, substeps: int = 4) -> ModelComparison:
+    """Fit each of ``models`` to ``record`` and judge them on data the fits did not see:
+    the record's last ``1 - train_fraction`` (default 0.4 of it) or, with ``validate``
+    (another record), that whole record."""
+    models = [models] if isinstance(models, str) else list(models)
+    if not models:
+        raise InerterValueError("give at least one model.")
+    for m in models:
+        if MODELS[_spec(m).name].needs_voltage and record.voltage is None:
+            raise InerterValueError(f"{record.name}: model {m!r} needs a voltage_V column "
+                                    "(map it with --columns).")
+        if record.velocity is None:
+            raise InerterValueError(f"{record.name}: model {m!r} needs a velocity_m_s column "
+                                    "(map it with --columns).")
+    n = record.time.size
+    if validate is None:
+        frac = 0.6 if train_fraction is None else float(train_fraction)
+        if not 0.1 <= frac < 1.0:
+            raise InerterValueError(f"`train_fraction` must be in [0.1, 1), got {frac!r}.")
+        k = int(frac * n)
+        tr, va = slice(0, k), slice(k, n)
+    else:
+        frac = 1.0 if train_fraction is None else float(train_fraction)
+        if not 0.1 <= frac <= 1.0:
+            raise InerterValueError(f"`train_fraction` must be in [0.1, 1], got {frac!r}.")
+        tr, va = slice(0, int(frac * n)), None
+    fits = {}
+    for m in models:
+        f = fit_model(m, record, train=tr, validate=va, starts=starts, substeps=substeps)
+        if validate is not None:
+            if validate.velocity is None or validate.voltage is None:
+                raise InerterValueError(f"{validate.name}: the validation record needs "
+                                        "velocity_m_s and voltage_V columns.")
+            f.nrmse_validation = nrmse(validate.force, f.force(
+                validate.time, validate.x1, validate.velocity, validate.voltage, substeps))
+        fits[m] = f
+    return ModelComparison(record.name, fits, (tr.start, tr.stop),
+                           None if va is None else (va.start, va.stop),
+                           None if validate is None else validate.name)
+
+
+def load_fits(path) -> dict:
+    """The fits of an ``inerter identify --model ...`` file: model -> :class:`ModelFit`,
+    plus ``"best"`` -> the best one's name."""
+    import json
+    from pathlib import Path
+
+    p = Path(path)
+    try:
+        d = json.loads(p.read_text())
+        fits = {m: ModelFit.from_dict(f) for m, f in d["fits"].items()}
+        best = d.get("best_model", next(iter(fits)))
+    except FileNotFoundError:
+        raise InerterValueError(f"{p}: no such file.") from None
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, StopIteration) as exc:
+        raise InerterValueError(f"{p}: not a model fit file of `inerter identify --model` "
+                                f"({exc}).") from None
+    return {"fits": fits, "best": best}

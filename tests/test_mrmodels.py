@@ -1,0 +1,207 @@
+"""Motion-driven MR-damper models (Bingham, Bouc-Wen, Spencer) against an independent
+scipy integration of the same equations, parameter recovery, and the real record."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.integrate import solve_ivp
+
+from inerter import InerterValueError
+from inerter.io import Record, read_record
+from inerter.mrmodels import MODELS, fit_model, model_force, nrmse
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "mr-damper" / "ranran_50.csv"
+REAL_MAP = "time_s=t,displacement_m=D*0.01,velocity_m_s=V*0.01,voltage_V=Y,force_N=F"
+
+
+def _drive(fs=3000.0, T=1.0):
+    """A two-tone motion (5 mm) and a voltage switched at 0.4 s, sampled at ``fs``."""
+    t = np.arange(int(T * fs) + 1) / fs
+    w1, w2 = 2 * np.pi * 2.0, 2 * np.pi * 7.0
+    x = 0.004 * np.sin(w1 * t) + 0.001 * np.sin(w2 * t + 0.3)
+    v = 0.004 * w1 * np.cos(w1 * t) + 0.001 * w2 * np.cos(w2 * t + 0.3)
+    volt = np.where(t < 0.4, 0.0, 2.25)
+    return t, x, v, volt
+
+
+def _reference(model, p, t, x, v, volt):
+    """The model's ODEs written out again and integrated by scipy (DOP853, tight), the
+    drive interpolated linearly between samples as the engine does."""
+    ip = lambda arr: (lambda s: np.interp(s, t, arr))  # noqa: E731
+    X, Vv, C = ip(x), ip(v), ip(volt)
+    name = dict(zip(MODELS[model].params, p))
+    eta = name["eta"]
+    if model == "spencer":
+        def rhs(s, q):
+            u, y, z = q
+            xs, vs = X(s), Vv(s)
+            c0, c1 = name["c0a"] + name["c0b"] * u, name["c1a"] + name["c1b"] * u
+            al = name["alpha_a"] + name["alpha_b"] * u
+            yd = (al * z + c0 * vs + name["k0"] * (xs - y)) / (c0 + c1)
+            w = vs - yd
+            zd = -name["gamma"] * abs(w) * z * abs(z) - name["beta"] * w * z**2 + name["A"] * w
+            return [-eta * (u - C(s)), yd, zd]
+        q0 = [volt[0], x[0], 0.0]
+    else:
+        def rhs(s, q):
+            u, _, z = q
+            w = Vv(s)
+            zd = -name["gamma"] * abs(w) * z * abs(z) - name["beta"] * w * z**2 + name["A"] * w
+            return [-eta * (u - C(s)), w, zd]
+        q0 = [volt[0], x[0], 0.0]
+    sol = solve_ivp(rhs, (t[0], t[-1]), q0, t_eval=t, method="DOP853", rtol=1e-11, atol=1e-13,
+                    max_step=(t[1] - t[0]))
+    u, y, z = sol.y
+    if model == "spencer":
+        c0, c1 = name["c0a"] + name["c0b"] * u, name["c1a"] + name["c1b"] * u
+        al = name["alpha_a"] + name["alpha_b"] * u
+        yd = (al * z + c0 * v + name["k0"] * (x - y)) / (c0 + c1)
+        return c1 * yd + name["k1"] * (x - name["x0"])
+    return ((name["c0a"] + name["c0b"] * u) * v + name["k0"] * (x - name["x0"])
+            + (name["alpha_a"] + name["alpha_b"] * u) * z)
+
+
+@pytest.mark.parametrize("model", ["bouc-wen", "spencer"])
+def test_hysteretic_models_equal_an_independent_scipy_integration(model):
+    t, x, v, volt = _drive()
+    p = np.array(MODELS[model].start)
+    ref = _reference(model, p, t, x, v, volt)
+
+    def err(n_sub):
+        f = model_force(model, p, t, x, v, volt, substeps=n_sub)
+        return np.max(np.abs(f - ref)) / np.max(np.abs(ref))
+
+    # measured: 2e-2, 6e-4, 2e-5, 2e-6 at 1, 2, 4, 8 substeps (3 kHz samples): fourth
+    # order until the kinks of |ẋ − ẏ| at the reversals take over
+    assert err(4) < 5e-5 and err(8) < 5e-6
+    assert 16.0 < err(1) / err(2) < 64.0
+
+
+def test_bingham_filter_is_exact_for_a_linearly_interpolated_command():
+    t, x, v, volt = _drive()
+    p = np.array(MODELS["bingham"].start)
+    f = model_force("bingham", p, t, x, v, volt)
+    sol = solve_ivp(lambda s, u: -p[5] * (u - np.interp(s, t, volt)), (t[0], t[-1]), [volt[0]],
+                    t_eval=t, rtol=1e-12, atol=1e-14, max_step=t[1] - t[0])
+    u = sol.y[0]
+    ref = (p[0] + p[1] * u) * np.sign(v) + (p[2] + p[3] * u) * v + p[4]
+    assert np.max(np.abs(f - ref)) < 1e-6 * np.max(np.abs(ref))
+
+
+@pytest.mark.parametrize("model", ["bingham", "bouc-wen"])
+def test_fit_recovers_the_parameters_of_a_synthetic_record(model):
+    t, x, v, volt = _drive(T=3.0)
+    volt = np.where((t % 1.0) < 0.5, 0.0, 2.25)
+    truth = {k: s * f for (k, s), f in zip(zip(MODELS[model].params, MODELS[model].start),
+                                           np.linspace(0.8, 1.25, len(MODELS[model].params)))}
+    if model == "bouc-wen":
+        truth["x0"] = 0.002
+        truth["A"] = MODELS[model].start[MODELS[model].params.index("A")]  # (held: redundant)
+    F = model_force(model, truth, t, x, v, volt)
+    rng = np.random.default_rng(2)
+    rec = Record("syn", t, x, F + 0.002 * np.std(F) * rng.standard_normal(t.size), velocity=v,
+                 voltage=volt)
+    n = t.size
+    fit = fit_model(model, rec, train=slice(0, 2 * n // 3), validate=slice(2 * n // 3, n),
+                    starts=2)
+    assert fit.nrmse_train < 0.01 and fit.nrmse_validation < 0.02
+    for k in ("c0a", "c0b", "eta") + (("fca", "fcb") if model == "bingham" else ("alpha_b",)):
+        assert fit.values[k] == pytest.approx(truth[k], rel=0.05), k
+
+
+def test_model_argument_errors():
+    t, x, v, volt = _drive(T=0.1)
+    with pytest.raises(InerterValueError, match="unknown model"):
+        model_force("maxwell", {}, t, x, v, volt)
+    with pytest.raises(InerterValueError, match="no parameter"):
+        model_force("bingham", {"c1a": 1.0}, t, x, v, volt)
+    with pytest.raises(InerterValueError, match="takes 6 parameters"):
+        model_force("bingham", [1.0, 2.0], t, x, v, volt)
+    with pytest.raises(InerterValueError, match="needs a velocity"):
+        fit_model("bingham", Record("r.csv", t, x, x), train=slice(0, 100))
+    with pytest.raises(InerterValueError, match="too few"):
+        fit_model("spencer", Record("r.csv", t, x, x, velocity=v), train=slice(0, 20))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not DATA.exists(), reason="the shared data folder is not beside this checkout")
+def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data():
+    """Fit on the first 60 % of the real record, judge on the last 40 %."""
+    r = read_record(DATA, columns=REAL_MAP)
+    n = r.time.size
+    tr, va = slice(0, int(0.6 * n)), slice(int(0.6 * n), n)
+    fits = {m: fit_model(m, r, train=tr, validate=va, starts=1) for m in MODELS}
+    e = {m: f.nrmse_validation for m, f in fits.items()}
+    assert e["bingham"] < 0.4  # (the fits explain the force at all)
+    assert e["bouc-wen"] < 0.75 * e["bingham"] and e["spencer"] < 0.75 * e["bingham"], e
+    for f in fits.values():  # held-out error close to the training error: no over-fit
+        assert f.nrmse_validation < 1.2 * f.nrmse_train
+    assert fits["spencer"].bic < fits["bingham"].bic
+    assert nrmse(r.force, r.force) == 0.0
+
+
+def _run(*args, cwd=None):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "inerter.cli", *args], capture_output=True,
+                          text=True, timeout=600, cwd=cwd)
+
+
+@pytest.fixture(scope="module")
+def real_slice(tmp_path_factory):
+    """The first 2 s of the real record, in its own format (cm, cm/s, trailing commas)."""
+    if not DATA.exists():
+        pytest.skip("the shared data folder is not beside this checkout")
+    p = tmp_path_factory.mktemp("real") / "slice.csv"
+    p.write_text("".join(DATA.open().readlines()[:6011]))
+    return p
+
+
+def test_identify_models_and_predict_from_the_command_line(real_slice, tmp_path):
+    import json
+
+    out, rep, png = tmp_path / "fits.json", tmp_path / "fits.md", tmp_path / "fits.png"
+    p = _run("identify", str(real_slice), "--model", "bingham,bouc-wen", "--columns", REAL_MAP,
+             "--output", str(out), "--report", str(rep), "--plot", str(png))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    assert set(d["fits"]) == {"bingham", "bouc-wen"} and d["best_model"] == "bouc-wen"
+    bw = d["fits"]["bouc-wen"]
+    assert bw["parameters"]["A"]["held"] and bw["parameters"]["A"]["stderr"] is None
+    assert bw["parameters"]["c0a"]["stderr"] > 0 and bw["parameters"]["c0a"]["unit"] == "N s/m"
+    assert bw["nrmse_validation"] < d["fits"]["bingham"]["nrmse_validation"]
+    assert "| bouc-wen |" in rep.read_text() and png.stat().st_size > 10_000
+    # predict: the same model on the same record gives the fit's own validation error
+    pred = tmp_path / "pred.csv"
+    p = _run("predict", str(out), str(real_slice), "--columns", REAL_MAP, "--output", str(pred))
+    assert p.returncode == 0, p.stderr
+    df = pd.read_csv(pred)
+    assert list(df.columns) == ["time_s", "force_N", "predicted_force_N"]
+    k = d["validation_samples"][0]
+    assert nrmse(df["force_N"][k:], df["predicted_force_N"][k:]) == pytest.approx(
+        bw["nrmse_validation"], rel=1e-6)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--model", "maxwell"], "unknown model"),
+    (["--model", "bingham", "--friction", "300"], "--friction apply to --model eq7 only"),
+    (["--validate", "x.csv"], "--validate and --train-fraction are for --model"),
+    (["--model", "bingham", "--train-fraction", "1.5"], "train_fraction"),
+])
+def test_identify_model_argument_errors(real_slice, tmp_path, args, needle):
+    p = _run("identify", str(real_slice), "--columns", REAL_MAP, *args,
+             "--output", str(tmp_path / "f.json"))
+    assert p.returncode == 2 and needle in p.stderr, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and not (tmp_path / "f.json").exists()
+
+
+def test_a_model_that_needs_a_voltage_says_so(real_slice, tmp_path):
+    p = _run("identify", str(real_slice), "--model", "spencer", "--columns",
+             "time_s=t,displacement_m=D*0.01,velocity_m_s=V*0.01,force_N=F",
+             "--output", str(tmp_path / "f.json"))
+    assert p.returncode == 2 and "needs a voltage_V column" in p.stderr
+    assert "slice.csv" in p.stderr
