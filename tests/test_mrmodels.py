@@ -74,8 +74,8 @@ def test_hysteretic_models_equal_an_independent_scipy_integration(model):
         f = model_force(model, p, t, x, v, volt, substeps=n_sub)
         return np.max(np.abs(f - ref)) / np.max(np.abs(ref))
 
-    # measured: 2e-2, 6e-4, 2e-5, 2e-6 at 1, 2, 4, 8 substeps (3 kHz samples): fourth
-    # order until the kinks of |ẋ − ẏ| at the reversals take over
+    # measured: 2e-2, 6e-4, 2e-5, 2e-6 at 1, 2, 4, 8 substeps (3 kHz samples, a gentle
+    # drive): fourth order until the kinks of |ẋ − ẏ| at the reversals take over
     assert err(4) < 5e-5 and err(8) < 5e-6
     assert 16.0 < err(1) / err(2) < 64.0
 
@@ -141,6 +141,21 @@ def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data()
         assert f.nrmse_validation < 1.2 * f.nrmse_train
     assert fits["spencer"].bic < fits["bingham"].bic
     assert nrmse(r.force, r.force) == 0.0
+
+
+@pytest.mark.skipif(not DATA.exists(), reason="the shared data folder is not beside this checkout")
+@pytest.mark.parametrize("model", ["bouc-wen", "spencer"])
+def test_the_default_substeps_keep_the_stiff_bouc_wen_equation_stable(model):
+    """At 0.6 m/s the Bouc-Wen rate is about 5e4 1/s: 4 substeps per 3-kHz sample are
+    past RK4's stability limit (a finite but wrong force); the default is not."""
+    r = read_record(DATA, columns=REAL_MAP)
+    k = 12000
+    t, x, v, c = r.time[:k], r.x1[:k], r.velocity[:k], r.voltage[:k]
+    p = MODELS[model].start
+    ref = model_force(model, p, t, x, v, c, substeps=96)
+    scale = np.max(np.abs(ref))
+    assert np.max(np.abs(model_force(model, p, t, x, v, c, substeps=4) - ref)) > 0.05 * scale
+    assert np.max(np.abs(model_force(model, p, t, x, v, c) - ref)) < 1e-4 * scale
 
 
 def _run(*args, cwd=None):

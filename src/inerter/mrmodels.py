@@ -24,7 +24,11 @@ dependent parameter affine in ``u`` (``c0 = c0a + c0b u`` ...):
 ``n`` is 2 (as Spencer et al. fix it).  The states are integrated by a compiled
 fourth-order Runge–Kutta loop with ``substeps`` steps per sample and the drive
 interpolated linearly between samples (the record's own resolution), so a fit of the
-74 000-sample record costs seconds, not a Python loop per sample.
+74 000-sample record costs seconds, not a Python loop per sample.  By default the
+number of substeps follows from the parameters and the record (:func:`auto_substeps`):
+the Bouc–Wen equation is stiff at high velocity (its rate reaches
+``2 (|β| + |γ|) |ẋ| z_max``, 5e4 1/s with Spencer's values at 0.6 m/s), and an explicit
+step beyond its stability limit gives a finite but wrong force.
 
 Units are SI throughout (Spencer et al. give N, cm, s: ``N·s/cm`` is 100 N·s/m,
 ``cm⁻²`` is 1e4 m⁻²).
@@ -41,7 +45,7 @@ from ._errors import InerterValueError
 from .engine._jit import njit
 
 __all__ = ["MODELS", "ModelFit", "ModelComparison", "compare_models", "fit_model", "load_fits",
-           "model_force", "nrmse"]
+           "model_force", "nrmse", "auto_substeps"]
 
 
 @dataclass(frozen=True)
@@ -160,11 +164,11 @@ def _hysteretic(spencer, p, t, x, v, volt, n_sub, out):
 
 
 def model_force(model: str, params, time, displacement, velocity, voltage=None, *,
-                substeps: int = 4) -> np.ndarray:
+                substeps: int | None = None) -> np.ndarray:
     """The force [N] of ``model`` (:data:`MODELS`) with ``params`` (a mapping by name or
     a sequence in the model's order, SI) driven by the measured ``displacement`` [m],
     ``velocity`` [m/s] and command ``voltage`` [V] at ``time`` [s] (zero voltage when
-    None); ``substeps`` Runge–Kutta steps per sample."""
+    None); ``substeps`` Runge–Kutta steps per sample (default :func:`auto_substeps`)."""
     spec = _spec(model)
     p = _param_vector(spec, params)
     t = np.ascontiguousarray(time, dtype=float)
@@ -174,6 +178,8 @@ def model_force(model: str, params, time, displacement, velocity, voltage=None, 
     if not (t.shape == x.shape == v.shape == c.shape) or t.ndim != 1 or t.size < 2:
         raise InerterValueError("time, displacement, velocity and voltage must be 1-D arrays "
                                 "of one length (>= 2).")
+    if substeps is None:
+        substeps = auto_substeps(spec.name, p, t, v, c)
     if not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise InerterValueError(f"`substeps` must be an integer >= 1, got {substeps!r}.")
     out = np.empty_like(t)
@@ -185,6 +191,37 @@ def model_force(model: str, params, time, displacement, velocity, voltage=None, 
         raise InerterValueError(f"model {model!r}: the force overflowed with these parameters "
                                 "(try more `substeps`).")
     return out
+
+
+def auto_substeps(model: str, params, time, velocity, voltage=None, *,
+                  courant: float = 2.0) -> int:
+    """Runge–Kutta steps per sample so that the step times the model's fastest rate is at
+    most ``courant`` (RK4 is stable to 2.78; on the real damper record with Spencer's
+    values, 4 substeps, past the limit, give a force 21 % off, the 11 that ``courant=2``
+    asks for 4e-5 of the peak, 48 give 3e-6):
+    the rate bounded by ``2 (|β| + |γ|) max|ẋ| z_max`` (``z_max = sqrt(A / (β + γ))``,
+    the Bouc–Wen variable's ceiling), the Spencer coupling ``A α_max / (c0 + c1)`` and
+    ``k0 / (c0 + c1)``, and the filter's ``η``.  Bingham needs 1."""
+    spec = _spec(model)
+    if spec.name == "bingham":
+        return 1
+    p = dict(zip(spec.params, _param_vector(spec, params)))
+    t = np.asarray(time, dtype=float)
+    h = float(np.max(np.diff(t))) if t.size > 1 else 0.0
+    vmax = float(np.max(np.abs(velocity))) if np.size(velocity) else 0.0
+    umax = float(np.max(np.abs(voltage))) if voltage is not None and np.size(voltage) else 0.0
+    bg = abs(p["beta"]) + abs(p["gamma"])
+    zmax = math.sqrt(abs(p["A"]) / max(p["beta"] + p["gamma"], 1e-300)) if p["A"] else 0.0
+    rate = 2.0 * bg * vmax * zmax + abs(p["eta"])
+    if spec.name == "spencer":
+        damp = max(p["c0a"] + p["c1a"], 1e-300)
+        amax = abs(p["alpha_a"]) + abs(p["alpha_b"]) * umax
+        rate += abs(p["A"]) * amax / damp + abs(p["k0"]) / damp
+    n = int(math.ceil(rate * h / courant)) if math.isfinite(rate) else 1_000_000
+    if n > 10_000:
+        raise InerterValueError(f"model {model!r}: these parameters need {n} steps per sample "
+                                "(the Bouc-Wen rate is too fast for the record's sampling).")
+    return max(1, n)
 
 
 def _spec(model) -> _Model:
@@ -267,7 +304,7 @@ class ModelFit:
                    {k: d["parameters"][k].get("stderr") for k in spec.params},
                    tuple(k for k in spec.params if d["parameters"][k].get("held")))
 
-    def force(self, time, displacement, velocity, voltage=None, substeps: int = 4):
+    def force(self, time, displacement, velocity, voltage=None, substeps: int | None = None):
         """This model's force [N] along a motion (see :func:`model_force`)."""
         return model_force(self.model, self.values, time, displacement, velocity, voltage,
                            substeps=substeps)
@@ -280,7 +317,7 @@ DEFAULT_FIXED = {"bingham": (), "bouc-wen": ("A",), "spencer": ("A",)}
 
 
 def fit_model(model: str, record, *, train: slice | None = None,
-              validate: slice | None = None, start: dict | None = None, substeps: int = 4,
+              validate: slice | None = None, start: dict | None = None, substeps: int | None = None,
               starts: int = 3, seed: int = 0, fixed: tuple | None = None) -> ModelFit:
     """Fit ``model`` to a record's force (``record``: an :class:`~inerter.io.Record` with
     a velocity, and a voltage for the voltage-dependent models) by
@@ -424,7 +461,7 @@ class ModelComparison:
 
 
 def compare_models(models, record, *, train_fraction: float | None = None, validate=None,
-                   starts: int = 3, substeps: int = 4) -> ModelComparison:
+                   starts: int = 3, substeps: int | None = None) -> ModelComparison:
     """Fit each of ``models`` to ``record`` and judge them on data the fits did not see:
     the record's last ``1 - train_fraction`` (default 0.4 of it) or, with ``validate``
     (another record), that whole record."""
