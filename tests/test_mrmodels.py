@@ -220,3 +220,19 @@ def test_a_model_that_needs_a_voltage_says_so(real_slice, tmp_path):
              "--output", str(tmp_path / "f.json"))
     assert p.returncode == 2 and "needs a voltage_V column" in p.stderr
     assert "slice.csv" in p.stderr
+
+
+def test_predict_without_a_measured_force_writes_the_prediction_only(real_slice, tmp_path):
+    out = tmp_path / "fits.json"
+    assert _run("identify", str(real_slice), "--model", "bingham", "--columns", REAL_MAP,
+                "--output", str(out)).returncode == 0
+    df = pd.read_csv(real_slice).drop(columns=["F"])
+    df.to_csv(tmp_path / "noforce.csv", index=False)
+    cols = "time_s=t,displacement_m=D*0.01,velocity_m_s=V*0.01,voltage_V=Y"
+    p = _run("predict", str(out), str(tmp_path / "noforce.csv"), "--columns", cols,
+             "--output", str(tmp_path / "p.csv"))
+    assert p.returncode == 0, p.stderr
+    assert list(pd.read_csv(tmp_path / "p.csv").columns) == ["time_s", "predicted_force_N"]
+    assert "no measured force" in p.stdout
+    p = _run("predict", str(out), str(tmp_path / "noforce.csv"), "--output", str(tmp_path / "q.csv"))
+    assert p.returncode == 2 and "needs --columns" in p.stderr

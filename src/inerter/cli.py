@@ -778,7 +778,9 @@ def _identify_models(records, names, cmap, validate, train_fraction, output, plo
 @click.option("--output", type=click.Path(dir_okay=False), required=True,
               help="CSV with time_s, force_N (when measured) and predicted_force_N.")
 def predict(fit, record, columns, model, output):
-    """Predict a record's force with a model fitted by `identify --model` (prints the NRMSE)."""
+    """Predict a record's force with a model fitted by `identify --model` (prints the NRMSE
+    where the record has a measured force)."""
+    import numpy as np
     import pandas as pd
 
     from .io import parse_column_map, read_record, write_csv
@@ -789,14 +791,22 @@ def predict(fit, record, columns, model, output):
     if name not in fits["fits"]:
         raise click.BadParameter(f"{fit} has no fit of {name!r} (it has "
                                  f"{', '.join(fits['fits'])}).", param_hint="'--model'")
-    rec = read_record(record, columns=parse_column_map(columns) if columns else None)
+    if columns is None:
+        raise click.UsageError("predict needs --columns (time_s, x1_m or displacement_m, "
+                               "velocity_m_s, voltage_V, and force_N if measured).")
+    rec = read_record(record, columns=parse_column_map(columns), require_force=False)
     if rec.velocity is None or rec.voltage is None:
         raise click.UsageError(f"{record}: predicting with {name!r} needs velocity_m_s and "
                                "voltage_V columns (map them with --columns).")
     f = fits["fits"][name].force(rec.time, rec.x1, rec.velocity, rec.voltage)
-    write_csv(pd.DataFrame({"time_s": rec.time, "force_N": rec.force, "predicted_force_N": f}),
-              output)
-    click.echo(f"wrote {output}: {name} NRMSE {nrmse(rec.force, f):.3f} on {rec.name}")
+    measured = bool(np.all(np.isfinite(rec.force)))
+    cols = {"time_s": rec.time, "force_N": rec.force, "predicted_force_N": f}
+    if not measured:
+        cols.pop("force_N")
+    write_csv(pd.DataFrame(cols), output)
+    click.echo(f"wrote {output}: {name} " + (f"NRMSE {nrmse(rec.force, f):.3f} on {rec.name}"
+                                             if measured else f"force of {rec.name} (no measured "
+                                             "force to compare)"))
 
 
 @cli.command()

@@ -206,7 +206,7 @@ def _bad(path, msg):
 
 
 def read_record(path, *, columns: dict | str | None = None,
-                min_samples: int = MIN_SAMPLES) -> Record:
+                min_samples: int = MIN_SAMPLES, require_force: bool = True) -> Record:
     """Read a rig record (CSV) as a data logger writes it.
 
     Columns ``time_s``, ``x1_m`` and ``force_N`` are required, ``current_A`` optional;
@@ -218,6 +218,9 @@ def read_record(path, *, columns: dict | str | None = None,
     required, and ``x1_m`` or ``velocity_m_s`` (a displacement integrated from the
     velocity when only that is given, starting at 0); ``velocity_m_s`` and ``voltage_V``
     are kept as time series.
+
+    With ``require_force=False`` (a record to predict the force of) ``force_N`` may be
+    absent; the record's ``force`` is then NaN.
 
     Every problem is an :class:`InerterValueError` naming the file (and the line and
     column where it applies).
@@ -249,7 +252,7 @@ def read_record(path, *, columns: dict | str | None = None,
         required = REQUIRED_COLUMNS
         missing = [c for c in REQUIRED_COLUMNS if c not in header]
     else:
-        required = ("time_s", "force_N")
+        required = ("time_s", "force_N") if require_force else ("time_s",)
         missing = [f"{c} (mapped to none)" for c in required if c not in cmap]
         if "x1_m" not in cmap and "velocity_m_s" not in cmap:
             missing.append("x1_m or velocity_m_s (mapped to none)")
@@ -304,7 +307,8 @@ def read_record(path, *, columns: dict | str | None = None,
         x1 = data["x1_m"]
     else:  # (the trapezoidal integral of the velocity, from 0)
         x1 = _np.concatenate([[0.0], _np.cumsum(0.5 * (vel[1:] + vel[:-1]) * _np.diff(t))])
-    return Record(name=p.name, time=t, x1=x1, force=data["force_N"], current=current,
+    force = data["force_N"] if "force_N" in data else _np.full(t.size, _np.nan)
+    return Record(name=p.name, time=t, x1=x1, force=force, current=current,
                   velocity=vel, voltage=data.get("voltage_V"))
 
 
