@@ -20,6 +20,8 @@ Rows:
   the event path by itself (``bench_events.py``);
 * a sweep of 10^5 runs in process against a Dask LocalCluster, and Dask's per-task
   overhead;
+* the MR-damper models (``bench_mrmodels.py``): one Spencer evaluation and a whole fit,
+  compiled, against the same model in ``solve_ivp``;
 * compile time of the first call, with an empty numba cache and with it filled.
 
 The machine is noisy: quote the ratios, not the seconds.
@@ -296,6 +298,12 @@ def main(argv=None):
                            "mr.bound": 310 + rng.uniform(0, 3000, f.size)})
         row("10^6 runs of the 10-s rig, measured", f"{time.perf_counter() - t:.0f}", "s",
             "target < 120 s")
+    print("MR-damper models (inerter.mrmodels) against the same Spencer model in solve_ivp")
+    spec = importlib.util.spec_from_file_location(
+        "bench_mrmodels", Path(__file__).resolve().parent / "bench_mrmodels.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main()
     if not args.no_compile:
         bench_compile()
 
