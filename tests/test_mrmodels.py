@@ -168,11 +168,26 @@ def _run(*args, cwd=None):
 
 @pytest.fixture(scope="module")
 def real_slice(tmp_path_factory):
-    """The first 2 s of the real record, in its own format (cm, cm/s, trailing commas)."""
-    if not DATA.exists():
-        pytest.skip("the shared data folder is not beside this checkout")
+    """The first 2 s of the real record, in its own format (cm, cm/s, trailing commas);
+    where the shared data is not beside the checkout, a Spencer-model record of the
+    same kind written in that format (so the command-line tests run everywhere)."""
     p = tmp_path_factory.mktemp("real") / "slice.csv"
-    p.write_text("".join(DATA.open().readlines()[:6011]))
+    if DATA.exists():
+        p.write_text("".join(DATA.open().readlines()[:6011]))
+        return p
+    fs = 3004.8
+    t = np.arange(6010) / fs
+    rng = np.random.default_rng(4)
+    x = np.convolve(rng.standard_normal(t.size + 200), np.ones(40) / 40, "same")[100:-100]
+    x = 0.004 * x / np.std(x)
+    v = np.gradient(x, t)
+    volt = np.where((np.floor(t * 40) % 2) == 0, 0.0, 2.25)
+    F = model_force("spencer", {}, t, x, v, volt) + rng.normal(0.0, 20.0, t.size)
+    lines = ['"t","A","D","Y","fs","V","F",']
+    for k in range(t.size):
+        lines.append(f"{t[k]:.7g},0,{x[k] * 100:.7g},{volt[k]:.5g},"
+                     f"{fs if k == 0 else ''},{v[k] * 100:.7g},{F[k]:.7g},")
+    p.write_text("\n".join(lines) + "\n")
     return p
 
 
