@@ -251,3 +251,12 @@ def test_predict_without_a_measured_force_writes_the_prediction_only(real_slice,
     assert "no measured force" in p.stdout
     p = _run("predict", str(out), str(tmp_path / "noforce.csv"), "--output", str(tmp_path / "q.csv"))
     assert p.returncode == 2 and "needs --columns" in p.stderr
+
+
+def test_the_report_section_on_a_real_damper(real_slice, tmp_path):
+    from inerter.report import DYKE_COLUMNS, _real_damper_section
+
+    lines = _real_damper_section(tmp_path, real_slice, DYKE_COLUMNS, None, seconds=2.0)
+    text = "\n".join(lines)
+    assert "| spencer |" in text and "| bingham |" in text and "cut Bingham's error by" in text
+    assert (tmp_path / "mr_damper.png").stat().st_size > 10_000

@@ -812,12 +812,18 @@ def predict(fit, record, columns, model, output):
 @cli.command()
 @click.option("--output", type=click.Path(file_okay=False), default="report", show_default=True,
               help="Folder for report.md and the figures.")
-def reproduce(output):
+@click.option("--mr-record", type=click.Path(dir_okay=False, exists=True), default=None,
+              help="A real MR-damper record (e.g. Dyke's ranran_50.csv): adds a section with "
+              "the Bingham, Bouc-Wen and Spencer models fitted to it.")
+@click.option("--mr-columns", default=None,
+              help="Column map of --mr-record (default Dyke's: t, D [cm], V [cm/s], Y [V], F [N]).")
+def reproduce(output, mr_record, mr_columns):
     """Regenerate the paper's figures and check its statements (writes DIR/report.md)."""
     from .report import reproduce as _reproduce
 
     click.echo(f"reproducing Zhong et al. (2019) into {output}/ ...")
-    path = _reproduce(Path(output), progress=click.echo)
+    path = _reproduce(Path(output), progress=click.echo, mr_record=mr_record,
+                      mr_columns=mr_columns)
     click.echo(f"wrote {path}")
 
 

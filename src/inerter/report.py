@@ -93,10 +93,14 @@ def _verdict(ok) -> str:
     return "reproduced" if ok else "NOT reproduced"
 
 
-def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
+def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
+              mr_record=None, mr_columns: str | None = None) -> Path:
     """Write the report (``report.md`` and figures) into the folder ``output``.
 
-    Returns the path of ``report.md``.
+    ``mr_record`` (a CSV of a real MR damper, its columns mapped by ``mr_columns``; by
+    default the layout of Dyke's NEES-2012-1158 record, ``ranran_50.csv``) adds a section
+    with the Bingham, Bouc–Wen and Spencer models fitted to it and judged on held-out
+    data.  Returns the path of ``report.md``.
     """
     import matplotlib
 
@@ -242,6 +246,8 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print) -> Path:
     lines += _isolation_section(out, device, progress)
     lines += _ride_section(out, progress)
     lines += _identification_section(out, device, progress)
+    if mr_record is not None:
+        lines += _real_damper_section(out, mr_record, mr_columns or DYKE_COLUMNS, progress)
     path = write_text("\n".join(lines), out / "report.md")
     return path
 
@@ -523,5 +529,61 @@ def _identification_section(out: Path, device: SAIDevice, progress) -> list:
         fit.to_markdown(truth),
         "",
         "![identification](identification.png)",
+        "",
+    ]
+
+
+#: The column map of Dyke's MR-damper records (NEES-2012-1158): cm, cm/s, V, N.
+DYKE_COLUMNS = "time_s=t,displacement_m=D*0.01,velocity_m_s=V*0.01,voltage_V=Y,force_N=F"
+
+
+def _real_damper_section(out: Path, record, columns: str, progress, seconds: float = 8.0,
+                         train_fraction: float = 0.6) -> list:
+    """The phenomenological models fitted to a real record: its first ``seconds``, the
+    first ``train_fraction`` of them for the fits, the rest to judge them."""
+    import matplotlib.pyplot as plt
+
+    from .io import Record, read_record
+    from .mrmodels import compare_models
+    from .plotting import model_comparison_figure
+
+    full = read_record(record, columns=columns)
+    k = min(full.time.size, int(seconds * full.sample_rate))
+    rec = Record(full.name, full.time[:k], full.x1[:k], full.force[:k], velocity=full.velocity[:k]
+                 if full.velocity is not None else None,
+                 voltage=full.voltage[:k] if full.voltage is not None else None)
+    comp = compare_models(["bingham", "bouc-wen", "spencer"], rec, train_fraction=train_fraction)
+    if progress:
+        progress("  real MR damper: " + ", ".join(
+            f"{m} {f.nrmse_validation:.3f}" for m, f in comp.fits.items()) + " NRMSE held out")
+    i0 = comp.validation[0]
+    preds = {m: f.force(rec.time, rec.x1, rec.velocity, rec.voltage) for m, f in comp.fits.items()}
+    fig, _ = model_comparison_figure(rec, preds, window=(rec.time[i0], rec.time[i0] + 1.0))
+    save_figure(fig, out / "mr_damper.png", dpi=100)
+    plt.close(fig)
+    e = {m: f.nrmse_validation for m, f in comp.fits.items()}
+    gain = 1.0 - min(e["bouc-wen"], e["spencer"]) / e["bingham"]
+    return [
+        f"## A real MR damper: {rec.name}",
+        "",
+        f"Measured force of an MR damper under band-limited random motion with a switched "
+        f"command voltage ({rec.time.size} samples, {rec.time[-1] - rec.time[0]:.1f} s at "
+        f"{rec.sample_rate:.0f} Hz).  Each model was fitted to the first "
+        f"{train_fraction:.0%} and judged on the rest (`inerter identify --model "
+        "bingham,bouc-wen,spencer`).",
+        "",
+        comp.to_markdown().split("\n", 2)[2],
+        f"On held-out data the hysteretic models cut Bingham's error by {gain:.0%}.  Bingham "
+        "(Coulomb friction and a dashpot: the picture eq. 6 and eq. 7 use for the SAI's MR "
+        "element) makes the force a single-valued function of the velocity at a given "
+        "command, so it jumps by twice its friction force at every reversal; the measured "
+        "force turns over smoothly through a pre-yield region and traces loops in the "
+        "force–velocity plane, which the Bouc–Wen variable reproduces (figure: the first "
+        "held-out second).  For the SAI this suggests that eq. 7's rigid Coulomb element "
+        "over-predicts the force just after each reversal, as the paper reports of its "
+        "measurements, and that a hysteretic MR element (Bouc–Wen, Dahl) is the model to fit "
+        "to its records.",
+        "",
+        "![real MR damper](mr_damper.png)",
         "",
     ]
