@@ -219,7 +219,7 @@ def test_identify_models_and_predict_from_the_command_line(real_slice, tmp_path)
 @pytest.mark.parametrize("args, needle", [
     (["--model", "maxwell"], "unknown model"),
     (["--model", "bingham", "--friction", "300"], "--friction apply to --model eq7 only"),
-    (["--validate", "x.csv"], "--validate and --train-fraction are for --model"),
+    (["--validate", "x.csv"], "--validate, --train-fraction and --global-search are for"),
     (["--model", "bingham", "--train-fraction", "1.5"], "train_fraction"),
 ])
 def test_identify_model_argument_errors(real_slice, tmp_path, args, needle):
@@ -260,3 +260,33 @@ def test_the_report_section_on_a_real_damper(real_slice, tmp_path):
     text = "\n".join(lines)
     assert "| spencer |" in text and "| bingham |" in text and "cut Bingham's error by" in text
     assert (tmp_path / "mr_damper.png").stat().st_size > 10_000
+
+
+def test_the_global_stage_finds_the_basin_from_far_away():
+    """Bingham from a start a factor 5 off in every parameter: the differential evolution
+    alone (before any least squares) lands near the truth, and the whole fit recovers it."""
+    from inerter.mrmodels import _global_stage
+
+    t, x, v, volt = _drive(T=2.0)
+    volt = np.where((t % 1.0) < 0.5, 0.0, 2.25)
+    spec = MODELS["bingham"]
+    truth = np.array(spec.start)
+    truth[4] = 25.0  # f0
+    F = model_force("bingham", truth, t, x, v, volt)
+    far = np.where(truth > 0, truth * 5.0, 0.0)
+    far[4] = 0.0
+    scale = np.where(far != 0, np.abs(far), 1.0)
+    lo, hi = np.array(spec.lower), np.array(spec.upper)
+
+    def resid(q):
+        return (model_force("bingham", q * scale, t, x, v, volt) - F) / np.std(F)
+
+    q = _global_stage(resid, far, scale, lo, hi, 60, 0)
+    assert np.sum(resid(q) ** 2) < 1e-3 * np.sum(resid(far / scale) ** 2)
+    np.testing.assert_allclose((q * scale)[[0, 1, 2, 3, 5]], truth[[0, 1, 2, 3, 5]], rtol=0.15)
+    rec = Record("syn", t, x, F, velocity=v, voltage=volt)
+    fit = fit_model("bingham", rec, start=dict(zip(spec.params, far)), starts=1,
+                    global_stage=True, global_iterations=20)
+    for k, tv in zip(spec.params, truth):
+        if tv:
+            assert fit.values[k] == pytest.approx(tv, rel=1e-3), k

@@ -691,8 +691,11 @@ def sweep(config, output, scheduler, **flags):
               "of the record).")
 @click.option("--train-fraction", type=float, default=None,
               help="Share of the record the --model fits see (default 0.6; 1 with --validate).")
+@click.option("--global-search", is_flag=True,
+              help="Start the --model fits with a differential evolution around Spencer et "
+              "al.'s values (slower; for records far from them).")
 def identify(records, output, plot, report_path, friction, fit_inertance, inertance, transient,
-             columns, model, validate, train_fraction):
+             columns, model, validate, train_fraction, global_search):
     """Fit eq. 7 (k_s, c_s, F_MR per current, offset) to measured rig RECORDS (CSV), or
     with --model the phenomenological MR-damper models to one record.
 
@@ -709,12 +712,13 @@ def identify(records, output, plot, report_path, friction, fit_inertance, inerta
     cmap = parse_column_map(columns) if columns is not None else None
     names = [m.strip() for m in model.split(",") if m.strip()]
     if names != ["eq7"]:
-        return _identify_models(records, names, cmap, validate, train_fraction, output, plot,
-                                report_path, friction=friction, fit_inertance=fit_inertance,
-                                inertance=inertance, transient=transient)
-    if validate is not None or train_fraction is not None:
-        raise click.UsageError("--validate and --train-fraction are for --model bingham, "
-                               "bouc-wen or spencer (eq7 fits every record).")
+        return _identify_models(records, names, cmap, validate, train_fraction, global_search,
+                                output, plot, report_path, friction=friction,
+                                fit_inertance=fit_inertance, inertance=inertance,
+                                transient=transient)
+    if validate is not None or train_fraction is not None or global_search:
+        raise click.UsageError("--validate, --train-fraction and --global-search are for --model "
+                               "bingham, bouc-wen or spencer (eq7 fits every record).")
     from .identify import identify_rig
 
     ident = identify_rig([read_record(p, columns=cmap) for p in records], friction=friction,
@@ -735,8 +739,8 @@ def identify(records, output, plot, report_path, friction, fit_inertance, inerta
                    for lvl in sorted(set(fit.levels.values()))))
 
 
-def _identify_models(records, names, cmap, validate, train_fraction, output, plot, report_path,
-                     **eq7_only):
+def _identify_models(records, names, cmap, validate, train_fraction, global_search, output, plot,
+                     report_path, **eq7_only):
     from .io import read_record, save_figure, write_text
     from .mrmodels import MODELS, compare_models
 
@@ -752,7 +756,8 @@ def _identify_models(records, names, cmap, validate, train_fraction, output, plo
                                "give a second one with --validate.")
     rec = read_record(records[0], columns=cmap)
     other = read_record(validate, columns=cmap) if validate else None
-    comp = compare_models(names, rec, train_fraction=train_fraction, validate=other)
+    comp = compare_models(names, rec, train_fraction=train_fraction, validate=other,
+                          global_stage=global_search)
     write_text(comp.to_json(), output)
     if report_path:
         write_text(comp.to_markdown(), report_path)

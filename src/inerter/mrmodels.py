@@ -193,6 +193,19 @@ def model_force(model: str, params, time, displacement, velocity, voltage=None, 
     return out
 
 
+def _global_stage(resid, p0, scale, lo, hi, iterations, seed):
+    """Differential evolution over a box around ``p0`` (in the scaled coordinates)."""
+    from scipy.optimize import differential_evolution
+
+    box_lo = np.where(p0 > 0, p0 / 10.0, np.where(np.isfinite(lo), lo, -10.0 * scale))
+    box_hi = np.where(p0 > 0, p0 * 10.0, np.where(np.isfinite(hi), hi, 10.0 * scale))
+    box_lo, box_hi = np.maximum(box_lo, lo), np.minimum(box_hi, hi)
+    res = differential_evolution(lambda q: float(np.sum(resid(q) ** 2)),
+                                 list(zip(box_lo / scale, box_hi / scale)), maxiter=iterations,
+                                 popsize=8, tol=1e-6, seed=seed, polish=False)
+    return res.x
+
+
 def auto_substeps(model: str, params, time, velocity, voltage=None, *,
                   courant: float = 2.0) -> int:
     """Runge–Kutta steps per sample so that the step times the model's fastest rate is at
@@ -318,7 +331,8 @@ DEFAULT_FIXED = {"bingham": (), "bouc-wen": ("A",), "spencer": ("A",)}
 
 def fit_model(model: str, record, *, train: slice | None = None,
               validate: slice | None = None, start: dict | None = None, substeps: int | None = None,
-              starts: int = 3, seed: int = 0, fixed: tuple | None = None) -> ModelFit:
+              starts: int = 3, seed: int = 0, fixed: tuple | None = None,
+              global_stage: bool = False, global_iterations: int = 30) -> ModelFit:
     """Fit ``model`` to a record's force (``record``: an :class:`~inerter.io.Record` with
     a velocity, and a voltage for the voltage-dependent models) by
     :func:`scipy.optimize.least_squares` within the model's bounds, from ``start`` (by
@@ -326,7 +340,13 @@ def fit_model(model: str, record, *, train: slice | None = None,
     best is kept), the parameters in ``fixed`` (default :data:`DEFAULT_FIXED`) held;
     judged on ``validate`` (samples the fit did not see: the model runs on
     through the record, so its states at the validation samples are those the record
-    gives them)."""
+    gives them).
+
+    With ``global_stage`` a differential evolution (:func:`scipy.optimize.
+    differential_evolution`, ``global_iterations`` generations) first searches a box
+    around the start, a decade either way for each positive parameter (``x0``, ``f0``
+    and ``beta`` within their bounds or ±10 x the start's scale), on a subsample of
+    the training data; its best point is then one more start of the least squares."""
     from scipy.optimize import least_squares
 
     spec = _spec(model)
@@ -371,9 +391,13 @@ def fit_model(model: str, record, *, train: slice | None = None,
     best = None
     clock = _time.perf_counter()
     qlo, qhi = lo[free] / scale, hi[free] / scale
-    for k in range(max(1, starts)):
-        q0 = p0[free] / scale
-        if k:
+    seeds = [p0[free] / scale]
+    if global_stage:
+        seeds.append(_global_stage(resid, p0[free], scale, lo[free], hi[free], global_iterations,
+                                   seed))
+    for k in range(max(1, starts) + (1 if global_stage else 0)):
+        q0 = seeds[1] if global_stage and k == 1 else seeds[0]
+        if k and not (global_stage and k == 1):
             q0 = q0 * np.exp(rng.normal(0.0, 0.5, q0.size))
             q0 = np.where(p0[free] == 0, rng.normal(0.0, 1e-3, q0.size), q0)
         q0 = np.clip(q0, qlo, qhi)
@@ -461,7 +485,8 @@ class ModelComparison:
 
 
 def compare_models(models, record, *, train_fraction: float | None = None, validate=None,
-                   starts: int = 3, substeps: int | None = None) -> ModelComparison:
+                   starts: int = 3, substeps: int | None = None,
+                   global_stage: bool = False) -> ModelComparison:
     """Fit each of ``models`` to ``record`` and judge them on data the fits did not see:
     the record's last ``1 - train_fraction`` (default 0.4 of it) or, with ``validate``
     (another record), that whole record."""
@@ -489,7 +514,8 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
         tr, va = slice(0, int(frac * n)), None
     fits = {}
     for m in models:
-        f = fit_model(m, record, train=tr, validate=va, starts=starts, substeps=substeps)
+        f = fit_model(m, record, train=tr, validate=va, starts=starts, substeps=substeps,
+                      global_stage=global_stage)
         if validate is not None:
             if validate.velocity is None or validate.voltage is None:
                 raise InerterValueError(f"{validate.name}: the validation record needs "
