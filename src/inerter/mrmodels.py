@@ -21,6 +21,10 @@ dependent parameter affine in ``u`` (``c0 = c0a + c0b u`` ...):
     ``ż = −γ |ẋ − ẏ| z |z|^(n−1) − β (ẋ − ẏ) |z|^n + A (ẋ − ẏ)``,
     ``F = c1 ẏ + k1 (x − x0)``.
 
+``"dahl"``
+    the viscous Dahl model: ``F = k0 (x − x0) + (c0a + c0b u) ẋ + (fda + fdb u) z``,
+    ``ż = σ (ẋ − |ẋ| z)``: friction with a pre-sliding compliance (``z`` in [−1, 1]).
+
 ``n`` is 2 (as Spencer et al. fix it).  The states are integrated by a compiled
 fourth-order Runge–Kutta loop with ``substeps`` steps per sample and the drive
 interpolated linearly between samples (the record's own resolution), so a fit of the
@@ -83,6 +87,12 @@ MODELS = {
          301.0, 190.0),
         (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -0.1, 0.0, 0.0, 0.0, -_INF, 0.0, 1.0),
         (_INF, _INF, _INF, _INF, _INF, _INF, 0.1, _INF, _INF, _INF, _INF, _INF, 1e4)),
+    "dahl": _Model(
+        "dahl", ("k0", "x0", "c0a", "c0b", "fda", "fdb", "sigma", "eta"),
+        ("N/m", "m", "N s/m", "N s/m/V", "N", "N/V", "1/m", "1/s"),
+        (4.69e3, 0.0, 2.0e3, 4.0e3, 300.0, 600.0, 1.0e3, 190.0),
+        (0.0, -0.1, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0),
+        (_INF, 0.1, _INF, _INF, _INF, _INF, 1e7, 1e4)),
 }
 
 
@@ -101,10 +111,17 @@ def _bingham(p, t, x, v, volt, n_sub, out):
         out[k] = (fca + fcb * u) * s + (c0a + c0b * u) * v[k] + f0
 
 
+# the state models' kinds (the order of their parameters: MODELS)
+K_BOUC_WEN, K_SPENCER, K_DAHL = 0, 1, 2
+_KIND = {"bouc-wen": K_BOUC_WEN, "spencer": K_SPENCER, "dahl": K_DAHL}
+
+
 @njit
-def _rates(spencer, p, xk, vk, uk, y, z):
-    """(ẏ, ż) of the Spencer model (``spencer``) or of the Bouc–Wen model (ẏ = ẋ)."""
-    if spencer:
+def _rates(kind, p, xk, vk, uk, y, z):
+    """(ẏ, ż) of the state model ``kind`` (ẏ = ẋ but for Spencer's internal coordinate)."""
+    if kind == K_DAHL:
+        return vk, p[6] * (vk - abs(vk) * z)
+    if kind == K_SPENCER:
         c0 = p[0] + p[1] * uk
         c1 = p[3] + p[4] * uk
         al = p[7] + p[8] * uk
@@ -120,9 +137,21 @@ def _rates(spencer, p, xk, vk, uk, y, z):
 
 
 @njit
-def _hysteretic(spencer, p, t, x, v, volt, n_sub, out):
-    """RK4 on (u, y, z), ``n_sub`` steps per sample, the drive linear in between."""
-    eta = p[12] if spencer else p[9]
+def _force(kind, p, xk, vk, uk, y, z):
+    """The force of the state model ``kind`` at its state."""
+    if kind == K_SPENCER:
+        yd, _ = _rates(kind, p, xk, vk, uk, y, z)
+        return (p[3] + p[4] * uk) * yd + p[5] * (xk - p[6])
+    if kind == K_DAHL:
+        return p[0] * (xk - p[1]) + (p[2] + p[3] * uk) * vk + (p[4] + p[5] * uk) * z
+    return (p[0] + p[1] * uk) * vk + p[2] * (xk - p[3]) + (p[4] + p[5] * uk) * z
+
+
+@njit
+def _hysteretic(kind, p, t, x, v, volt, n_sub, out):
+    """RK4 on (u, y, z) of the state model ``kind``, ``n_sub`` steps per sample, the drive
+    linear in between."""
+    eta = p[12] if kind == K_SPENCER else (p[7] if kind == K_DAHL else p[9])
     u = volt[0]
     y = x[0]
     z = 0.0
@@ -143,24 +172,20 @@ def _hysteretic(spencer, p, t, x, v, volt, n_sub, out):
                 cm = volt[k - 1] + (volt[k] - volt[k - 1]) * sm
                 cb = volt[k - 1] + (volt[k] - volt[k - 1]) * s1
                 u1 = -eta * (u - ca)
-                y1, z1 = _rates(spencer, p, xa, va, u, y, z)
+                y1, z1 = _rates(kind, p, xa, va, u, y, z)
                 uu = u + 0.5 * h * u1
                 u2 = -eta * (uu - cm)
-                y2, z2 = _rates(spencer, p, xm, vm, uu, y + 0.5 * h * y1, z + 0.5 * h * z1)
+                y2, z2 = _rates(kind, p, xm, vm, uu, y + 0.5 * h * y1, z + 0.5 * h * z1)
                 uu = u + 0.5 * h * u2
                 u3 = -eta * (uu - cm)
-                y3, z3 = _rates(spencer, p, xm, vm, uu, y + 0.5 * h * y2, z + 0.5 * h * z2)
+                y3, z3 = _rates(kind, p, xm, vm, uu, y + 0.5 * h * y2, z + 0.5 * h * z2)
                 uu = u + h * u3
                 u4 = -eta * (uu - cb)
-                y4, z4 = _rates(spencer, p, xb, vb, uu, y + h * y3, z + h * z3)
+                y4, z4 = _rates(kind, p, xb, vb, uu, y + h * y3, z + h * z3)
                 u += h / 6.0 * (u1 + 2.0 * u2 + 2.0 * u3 + u4)
                 y += h / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4)
                 z += h / 6.0 * (z1 + 2.0 * z2 + 2.0 * z3 + z4)
-        if spencer:
-            yd, _ = _rates(spencer, p, x[k], v[k], u, y, z)
-            out[k] = (p[3] + p[4] * u) * yd + p[5] * (x[k] - p[6])
-        else:
-            out[k] = (p[0] + p[1] * u) * v[k] + p[2] * (x[k] - p[3]) + (p[4] + p[5] * u) * z
+        out[k] = _force(kind, p, x[k], v[k], u, y, z)
 
 
 def model_force(model: str, params, time, displacement, velocity, voltage=None, *,
@@ -186,7 +211,7 @@ def model_force(model: str, params, time, displacement, velocity, voltage=None, 
     if spec.name == "bingham":
         _bingham(p, t, x, v, c, int(substeps), out)
     else:
-        _hysteretic(spec.name == "spencer", p, t, x, v, c, int(substeps), out)
+        _hysteretic(_KIND[spec.name], p, t, x, v, c, int(substeps), out)
     if not np.all(np.isfinite(out)):
         raise InerterValueError(f"model {model!r}: the force overflowed with these parameters "
                                 "(try more `substeps`).")
@@ -223,6 +248,13 @@ def auto_substeps(model: str, params, time, velocity, voltage=None, *,
     h = float(np.max(np.diff(t))) if t.size > 1 else 0.0
     vmax = float(np.max(np.abs(velocity))) if np.size(velocity) else 0.0
     umax = float(np.max(np.abs(voltage))) if voltage is not None and np.size(voltage) else 0.0
+    if spec.name == "dahl":  # ∂ż/∂z = −σ|ẋ|
+        rate = abs(p["sigma"]) * vmax + abs(p["eta"])
+        n = int(math.ceil(rate * h / courant)) if math.isfinite(rate) else 1_000_000
+        if n > 10_000:
+            raise InerterValueError(f"model {model!r}: these parameters need {n} steps per "
+                                    "sample (too stiff for the record's sampling).")
+        return max(1, n)
     bg = abs(p["beta"]) + abs(p["gamma"])
     zmax = math.sqrt(abs(p["A"]) / max(p["beta"] + p["gamma"], 1e-300)) if p["A"] else 0.0
     rate = 2.0 * bg * vmax * zmax + abs(p["eta"])
@@ -326,7 +358,7 @@ class ModelFit:
 #: Parameters held at their start by default: Bouc-Wen's ``A`` is redundant with the
 #: scale of ``z`` (``α``, ``β``, ``γ`` absorb it), so fitting it too leaves the fit
 #: without a unique answer.
-DEFAULT_FIXED = {"bingham": (), "bouc-wen": ("A",), "spencer": ("A",)}
+DEFAULT_FIXED = {"bingham": (), "bouc-wen": ("A",), "spencer": ("A",), "dahl": ()}
 
 
 def fit_model(model: str, record, *, train: slice | None = None,

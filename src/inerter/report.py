@@ -552,7 +552,8 @@ def _real_damper_section(out: Path, record, columns: str, progress, seconds: flo
     rec = Record(full.name, full.time[:k], full.x1[:k], full.force[:k], velocity=full.velocity[:k]
                  if full.velocity is not None else None,
                  voltage=full.voltage[:k] if full.voltage is not None else None)
-    comp = compare_models(["bingham", "bouc-wen", "spencer"], rec, train_fraction=train_fraction)
+    comp = compare_models(["bingham", "dahl", "bouc-wen", "spencer"], rec,
+                          train_fraction=train_fraction)
     if progress:
         progress("  real MR damper: " + ", ".join(
             f"{m} {f.nrmse_validation:.3f}" for m, f in comp.fits.items()) + " NRMSE held out")
@@ -562,7 +563,7 @@ def _real_damper_section(out: Path, record, columns: str, progress, seconds: flo
     save_figure(fig, out / "mr_damper.png", dpi=100)
     plt.close(fig)
     e = {m: f.nrmse_validation for m, f in comp.fits.items()}
-    gain = 1.0 - min(e["bouc-wen"], e["spencer"]) / e["bingham"]
+    gain = 1.0 - min(e["bouc-wen"], e["spencer"], e["dahl"]) / e["bingham"]
     return [
         f"## A real MR damper: {rec.name}",
         "",
@@ -570,7 +571,7 @@ def _real_damper_section(out: Path, record, columns: str, progress, seconds: flo
         f"command voltage ({rec.time.size} samples, {rec.time[-1] - rec.time[0]:.1f} s at "
         f"{rec.sample_rate:.0f} Hz).  Each model was fitted to the first "
         f"{train_fraction:.0%} and judged on the rest (`inerter identify --model "
-        "bingham,bouc-wen,spencer`).",
+        "bingham,dahl,bouc-wen,spencer`).",
         "",
         comp.to_markdown().split("\n", 2)[2],
         f"On held-out data the hysteretic models cut Bingham's error by {gain:.0%}.  Bingham "
@@ -578,7 +579,7 @@ def _real_damper_section(out: Path, record, columns: str, progress, seconds: flo
         "element) makes the force a single-valued function of the velocity at a given "
         "command, so it jumps by twice its friction force at every reversal; the measured "
         "force turns over smoothly through a pre-yield region and traces loops in the "
-        "force–velocity plane, which the Bouc–Wen variable reproduces (figure: the first "
+        "force–velocity plane, which the Bouc–Wen and Dahl variables reproduce (figure: the first "
         "held-out second).  For the SAI this suggests that eq. 7's rigid Coulomb element "
         "over-predicts the force just after each reversal, as the paper reports of its "
         "measurements, and that a hysteretic MR element (Bouc–Wen, Dahl) is the model to fit "
