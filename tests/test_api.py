@@ -16,7 +16,6 @@ import inerter
 from inerter import (
     Exact,
     InerterValueError,
-    Network,
     Ramp,
     RigSetup,
     RungeKutta,
