@@ -684,8 +684,8 @@ def sweep(config, output, scheduler, **flags):
               "velocity_m_s, force_N, current_A, voltage_V; e.g. "
               "time_s=t,displacement_m=D*0.01,force_N=F.")
 @click.option("--model", default="eq7", show_default=True,
-              help="eq7 (the paper's eq. 7 fit), or one or more of bingham, dahl, bouc-wen, spencer "
-              "(comma-separated: fitted side by side and compared).")
+              help="eq7 (the paper's eq. 7 fit), or one or more of bingham, dahl, bouc-wen, "
+              "spencer (comma-separated: fitted side by side and compared).")
 @click.option("--validate", type=click.Path(dir_okay=False), default=None,
               help="A second record to judge the --model fits on (default: the held-out end "
               "of the record).")
