@@ -250,22 +250,18 @@ def auto_substeps(model: str, params, time, velocity, voltage=None, *,
     umax = float(np.max(np.abs(voltage))) if voltage is not None and np.size(voltage) else 0.0
     if spec.name == "dahl":  # ∂ż/∂z = −σ|ẋ|
         rate = abs(p["sigma"]) * vmax + abs(p["eta"])
-        n = int(math.ceil(rate * h / courant)) if math.isfinite(rate) else 1_000_000
-        if n > 10_000:
-            raise InerterValueError(f"model {model!r}: these parameters need {n} steps per "
-                                    "sample (too stiff for the record's sampling).")
-        return max(1, n)
-    bg = abs(p["beta"]) + abs(p["gamma"])
-    zmax = math.sqrt(abs(p["A"]) / max(p["beta"] + p["gamma"], 1e-300)) if p["A"] else 0.0
-    rate = 2.0 * bg * vmax * zmax + abs(p["eta"])
-    if spec.name == "spencer":
-        damp = max(p["c0a"] + p["c1a"], 1e-300)
-        amax = abs(p["alpha_a"]) + abs(p["alpha_b"]) * umax
-        rate += abs(p["A"]) * amax / damp + abs(p["k0"]) / damp
+    else:
+        bg = abs(p["beta"]) + abs(p["gamma"])
+        zmax = math.sqrt(abs(p["A"]) / max(p["beta"] + p["gamma"], 1e-300)) if p["A"] else 0.0
+        rate = 2.0 * bg * vmax * zmax + abs(p["eta"])
+        if spec.name == "spencer":
+            damp = max(p["c0a"] + p["c1a"], 1e-300)
+            amax = abs(p["alpha_a"]) + abs(p["alpha_b"]) * umax
+            rate += abs(p["A"]) * amax / damp + abs(p["k0"]) / damp
     n = int(math.ceil(rate * h / courant)) if math.isfinite(rate) else 1_000_000
     if n > 10_000:
         raise InerterValueError(f"model {model!r}: these parameters need {n} steps per sample "
-                                "(the Bouc-Wen rate is too fast for the record's sampling).")
+                                "(the model is too stiff for the record's sampling).")
     return max(1, n)
 
 
@@ -444,12 +440,9 @@ def fit_model(model: str, record, *, train: slice | None = None,
     dof = max(1, (sl.stop - sl.start) - int(free.sum()))
     s2 = 2.0 * best.cost / dof
     stderr = dict.fromkeys(spec.params)
-    try:
-        cov = np.linalg.pinv(best.jac.T @ best.jac) * s2
-        for n_, se in zip(np.array(spec.params)[free], np.sqrt(np.abs(np.diag(cov))) * scale):
-            stderr[str(n_)] = float(se)
-    except np.linalg.LinAlgError:  # pragma: no cover - pinv does not raise in practice
-        pass
+    cov = np.linalg.pinv(best.jac.T @ best.jac) * s2
+    for n_, se in zip(np.array(spec.params)[free], np.sqrt(np.abs(np.diag(cov))) * scale):
+        stderr[str(n_)] = float(se)
     values = dict(zip(spec.params, map(float, p)))
     f_tr = model_force(model, p, t[sl], x[sl], v[sl], volt[sl], substeps=substeps)
     m = sl.stop - sl.start
@@ -525,13 +518,17 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
     models = [models] if isinstance(models, str) else list(models)
     if not models:
         raise InerterValueError("give at least one model.")
-    for m in models:
-        if MODELS[_spec(m).name].needs_voltage and record.voltage is None:
+    specs = [_spec(m) for m in models]
+    if record.velocity is None:
+        raise InerterValueError(f"{record.name}: model {models[0]!r} needs a velocity_m_s "
+                                "column (map it with --columns).")
+    for m, spec in zip(models, specs):
+        if spec.needs_voltage and record.voltage is None:
             raise InerterValueError(f"{record.name}: model {m!r} needs a voltage_V column "
                                     "(map it with --columns).")
-        if record.velocity is None:
-            raise InerterValueError(f"{record.name}: model {m!r} needs a velocity_m_s column "
-                                    "(map it with --columns).")
+    if validate is not None and (validate.velocity is None or validate.voltage is None):
+        raise InerterValueError(f"{validate.name}: the validation record needs "
+                                "velocity_m_s and voltage_V columns.")
     n = record.time.size
     if validate is None:
         frac = 0.6 if train_fraction is None else float(train_fraction)
@@ -549,9 +546,6 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
         f = fit_model(m, record, train=tr, validate=va, starts=starts, substeps=substeps,
                       global_stage=global_stage)
         if validate is not None:
-            if validate.velocity is None or validate.voltage is None:
-                raise InerterValueError(f"{validate.name}: the validation record needs "
-                                        "velocity_m_s and voltage_V columns.")
             f.nrmse_validation = nrmse(validate.force, f.force(
                 validate.time, validate.x1, validate.velocity, validate.voltage, substeps))
         fits[m] = f
