@@ -16,12 +16,12 @@ import numpy as np
 from .._errors import InerterValueError, SimulationError
 from ..network import GROUND, Network
 from . import _layout as _k
-from ._layout import Trace
+from ._layout import Trace, empty_trace
 from .compile import CompiledSystem
 from .control import Controller, Measurement, apply_command, sample_segments
 from .packing import as_system, initial_modes, initial_state, pack
 from .results import STATUS_MESSAGES, SimulationResult, Status, SteadyCycleResult, finish
-from .solvers import Exact, RungeKutta, Solver, as_solver, new_trace
+from .solvers import Exact, RungeKutta, Solver, as_solver
 
 __all__ = [
     "STATUS_MESSAGES",
@@ -134,8 +134,8 @@ def simulate(
     packed = pack(sys)
     y = initial_state(sys, x0, v0)
     nf, ng = sys.n_free, sys.n_groups
-    out = new_trace(n_out + 1, nf, ng, _k.N_ENERGY)
-    probe = new_trace(1, nf, ng, _k.N_ENERGY)
+    out = empty_trace(n_out + 1, nf, ng)
+    probe = empty_trace(1, nf, ng)
     BOUNDS = np.zeros((n_out + 1, len(sys.friction)))
     UHIST = np.zeros((n_out + 1, len(sys.actuators)))
     mode = np.zeros(ng, dtype=np.int64)
@@ -214,8 +214,8 @@ def simulate_batch(
     solver_ = _solver(solver, method, ref)
     nb, nf, ng = packed.n_runs, ref.n_free, ref.n_groups
     y2, mode2 = packed.initial(t0)
-    out3 = new_trace(n_out + 1, nf, ng, _k.N_ENERGY, lead=(nb,))
-    probe3 = new_trace(1, nf, ng, _k.N_ENERGY, lead=(nb,))
+    out3 = empty_trace(n_out + 1, nf, ng, lead=(nb,))
+    probe3 = empty_trace(1, nf, ng, lead=(nb,))
     counters = np.zeros((nb, 4), dtype=np.int64)
     start = _time.perf_counter()
     solver_.run_batch(packed, t0, h, n_out * substeps, substeps, y2, mode2, out3, counters,

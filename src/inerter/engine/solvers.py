@@ -24,7 +24,6 @@ from functools import lru_cache
 import numpy as np
 
 from .._errors import InerterValueError
-from ._layout import Trace
 from ._sources import EXACT_KINDS
 from .compile import CompiledSystem
 
@@ -195,11 +194,3 @@ def as_solver(solver, sys: CompiledSystem, arg: str = "solver") -> Solver:
             f"`{arg}` must be Exact(), RungeKutta(order=8|4) or one of {list(SOLVER_NAMES)}, "
             f"got {solver!r}."
         ) from None
-
-
-def new_trace(n_rows, nf, ng, n_energy, lead=()) -> Trace:
-    """Zeroed output arrays of ``n_rows`` rows (``lead``: leading run dimensions)."""
-    s = tuple(lead)
-    return Trace(np.zeros((*s, n_rows, nf)), np.zeros((*s, n_rows, nf)),
-                 np.zeros((*s, n_rows, nf)), np.zeros((*s, n_rows, ng)),
-                 np.zeros((*s, n_rows, ng), dtype=np.int64), np.zeros((*s, n_rows, n_energy)))
