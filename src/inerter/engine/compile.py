@@ -54,8 +54,19 @@ class CompiledSystem:
         return int(self.group_of.max()) + 1 if self.group_of.size else 0
 
     def kernel_bounds(self, bounds) -> np.ndarray:
-        """Bounds of the kernel elements from the bounds of the network's friction elements."""
-        return np.bincount(self.group_of, weights=bounds, minlength=self.n_groups).astype(float)
+        """Bounds of the kernel elements from the bounds of the network's friction elements
+        (``(nfric,)``, or ``(n, nfric)`` for ``n`` runs at once): each group's members
+        added in order from 0.0."""
+        bounds = np.asarray(bounds, dtype=float)
+        out = np.zeros(bounds.shape[:-1] + (self.n_groups,))
+        for k, g in enumerate(self._groups):
+            out[..., g] += bounds[..., k]
+        return out
+
+    @cached_property
+    def _groups(self) -> tuple:
+        """``group_of`` as Python ints (iterating the array costs a microsecond a call)."""
+        return tuple(self.group_of.tolist())
 
     def split(self, phi_k, modes_k, bounds):
         """Forces and modes of the network's friction elements from the kernel's.
@@ -66,9 +77,7 @@ class CompiledSystem:
         ``(nfric,)``.
         """
         bounds = np.asarray(bounds, dtype=float)
-        gb = np.zeros(bounds.shape[:-1] + (self.n_groups,))
-        for e, g in enumerate(self.group_of):
-            gb[..., g] += bounds[..., e]
+        gb = self.kernel_bounds(bounds)
         g = self.group_of
         share = np.divide(bounds, gb[..., g], out=np.zeros_like(bounds), where=gb[..., g] > 0)
         return self.group_sign * share * phi_k[..., g], self.group_sign * modes_k[..., g]

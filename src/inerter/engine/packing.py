@@ -58,12 +58,7 @@ class Packed:
     @property
     def bounds2(self) -> np.ndarray:
         """Per-run bounds of the friction groups (the kernels' bounds)."""
-        # (each group's members added in order from 0.0, as CompiledSystem.kernel_bounds's
-        # bincount does, but for all runs at once: a loop over the runs cost 3 us a run)
-        out = np.zeros((self.n_runs, self.ref.n_groups))
-        for k, g in enumerate(self.ref.group_of):
-            out[:, g] += self.bounds[:, k]
-        return out
+        return self.ref.kernel_bounds(self.bounds)
 
     def check_same_sines(self) -> None:
         """The exact method's lanes need the same number of sine components per run."""
