@@ -61,8 +61,13 @@ __all__ = [
 def level_key(record: Record) -> str:
     """The key of a record's current level: ``"0.5"`` from ``current_A``, else the file name."""
     if record.current is not None:
-        return str(float(round(record.current, 6)))
+        return _current_key(record.current)
     return record.name
+
+
+def _current_key(current: float) -> str:
+    """A current [A] as the key of its level in a fit (``"0.5"``)."""
+    return str(float(round(current, 6)))
 
 
 # --------------------------------------------------------------------------- kinematics
@@ -516,7 +521,7 @@ def apply_params(sai: SAIModel, path, current: float | None = None) -> SAIModel:
                   friction=p["friction"])
     if p["inertance"] is not None:
         sai = replace(sai, inertance=p["inertance"])
-    key = str(float(round(current or 0.0, 6)))
+    key = _current_key(current or 0.0)
     if key in p["mr_force"]:
         sai = replace(sai, mr_force=p["mr_force"][key], viscous=0.0)
     elif current:
