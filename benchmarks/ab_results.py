@@ -145,7 +145,7 @@ def sc_isolator(m):
         out.update(_result_arrays(r.result, f"f{f}:"))
     out.update(_result_arrays(s.run_isolator(s.IsolatorSetup(device="none"), duration=5.0)
                               .result, "none:"))
-    r = s.run_isolator(s.IsolatorSetup(target=c.Target(1500.0), compensator=True,
+    r = s.run_isolator(s.IsolatorSetup(target=c.Target(1500.0), compensator=True, f_max=4000.0,
                                        sai=s.SAIModel(friction=110.0, model="ideal")),
                        duration=5.0)
     out.update(_result_arrays(r.result, "comp:"))
@@ -157,10 +157,11 @@ def sc_track(m):
     s = _sub(m, "systems")
     c = _sub(m, "controllers")
     out = {}
-    r = s.run_track(s.TrackSetup(), duration=4.0)
+    r = s.run_track(s.TrackSetup(f_max=4000.0), duration=4.0)
     out.update(_result_arrays(r.result, "plain:"))
     out.update(_log_arrays(r.log, "plain:log:"))
-    r = s.run_track(s.TrackSetup(target=c.Target(0.0, 6000.0, 0.0, 4.0), compensator=True),
+    r = s.run_track(s.TrackSetup(target=c.Target(0.0, 6000.0, 0.0, 4.0), compensator=True,
+                                 f_max=4000.0),
                     duration=4.0)
     out.update(_result_arrays(r.result, "comp:"))
     out.update(_log_arrays(r.log, "comp:log:"))

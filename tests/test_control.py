@@ -20,9 +20,13 @@ def _run(target=3000.0, model="ideal", friction=50.0, compensator=False, duratio
     return run_track(setup, duration=duration)
 
 
-@pytest.mark.parametrize("bstar", [0.0, 300.0, 1500.0, 3000.0, 5000.0])
-def test_ideal_with_compensator_tracks_exactly_within_bounds(bstar):
-    r = _run(bstar, compensator=True)
+@pytest.mark.parametrize("bstar,viscous", [(0.0, 0.0), (300.0, 0.0), (1500.0, 0.0),
+                                            (3000.0, 0.0), (5000.0, 0.0), (3000.0, 760.0)])
+def test_ideal_with_compensator_tracks_exactly_within_bounds(bstar, viscous):
+    """Also with the device's off-state c_vis, which the law knows (SAIModel.viscous)."""
+    setup = TrackSetup(target=Target(bstar), compensator=True,
+                       sai=SAIModel(friction=50.0, model="ideal", viscous=viscous))
+    r = run_track(setup, duration=4.0)
     F, da = r.force, r.relative_acceleration
     comp = r.compensator_force
     inside = np.abs(comp) < r.setup.compensator_max - 1e-9
@@ -45,7 +49,7 @@ def test_without_compensator_the_mr_element_never_pushes_and_reach_is_the_quadra
         assert np.all(r.result.bounds[:, k] >= friction - 1e-12)
         assert np.all(r.result.bounds[:, k] <= friction + r.setup.f_max + 1e-9)
         frac = r.summary()["reachable_fraction"].iloc[1:].mean()
-        exact = analytic_reachable_fraction(bstar, 600.0, friction, 0.02, 1.0, 4000.0)
+        exact = analytic_reachable_fraction(bstar, 600.0, friction, 0.02, 1.0, r.setup.f_max)
         assert abs(frac - exact) < 0.01, (bstar, friction, frac, exact)
 
 
@@ -76,16 +80,22 @@ def test_nonlinear_model_tracks_near_target_with_ringing():
 
 
 def test_coil_lag_is_respected_and_slows_the_mr_force():
-    r = _run(3000.0, duration=2.0, current_drive=True)
-    log = r.log
-    cur = np.asarray(log["current_A"])
-    cmd = np.asarray(log["current_command_A"])
-    assert np.all(cur <= PROTOTYPE.coil.max_current + 1e-12) and np.all(cur >= -1e-12)
-    tau = PROTOTYPE.coil.time_constant
-    dt = r.setup.sample_period
-    # the midpoint current moves at most by the lag's step response in one sample
-    assert np.all(np.abs(np.diff(cur)) <= (1 - np.exp(-dt / tau)) * PROTOTYPE.coil.max_current + 1e-12)
-    assert np.max(np.abs(cur - cmd)) > 0.05  # the current visibly lags its command
+    """The default drive (a 24-V current loop on the prototype's 2.16-H coil) slews at
+    most (V + R·i)/L; the bare coil (``supply_voltage=None``) by its L/R step response."""
+    coil = PROTOTYPE.coil
+    for volts in (24.0, None):
+        r = _run(3000.0, duration=2.0, current_drive=True, supply_voltage=volts)
+        cur = np.asarray(r.log["current_A"])
+        cmd = np.asarray(r.log["current_command_A"])
+        assert np.all(cur <= coil.max_current + 1e-12) and np.all(cur >= -1e-12)
+        dt = r.setup.sample_period
+        if volts is None:  # the midpoint current moves at most by the lag's step response
+            step = (1 - np.exp(-dt / coil.time_constant)) * coil.max_current
+        else:
+            step = (volts + coil.resistance * coil.max_current) / coil.inductance * dt
+        assert np.all(np.abs(np.diff(cur)) <= step + 1e-12)
+        assert np.max(np.abs(cur - cmd)) > 0.05  # the current visibly lags its command
+    assert TrackSetup(current_drive=True).supply_voltage == 24.0
 
 
 def test_controller_runs_at_its_sample_rate():
@@ -217,19 +227,15 @@ def test_track_cli_compensator_kinds(tmp_path):
 
 
 def test_tracking_through_a_voltage_limited_driver():
-    """With the coil's circuit inductance (L/R about 0.5 s), the plain lag cannot follow a
-    1-Hz command; a 48-V current loop can, and lands nearer b*."""
-    from dataclasses import replace
-
-    from inerter.coil import Coil
-
-    L = PROTOTYPE.circuit_inductance()
-    dev = replace(PROTOTYPE, coil=Coil(turns=400, resistance=4.0, inductance=L,
-                                       gap_path_length=2e-3, max_current=1.0))
-    lag = _run(3000.0, duration=3.0, current_drive=True, device=dev)
-    fast = _run(3000.0, duration=3.0, current_drive=True, device=dev, supply_voltage=48.0)
-    b_lag = lag.summary()["fitted_inertance_kg"].iloc[-1]
-    b_fast = fast.summary()["fitted_inertance_kg"].iloc[-1]
-    assert abs(b_fast - 3000.0) < abs(b_lag - 3000.0)
-    with pytest.raises(InerterValueError, match="supply_voltage"):
-        TrackSetup(supply_voltage=24.0)  # (needs the current drive)
+    """With the coil's circuit inductance (the prototype's: L/R about 0.5 s), the bare lag
+    cannot follow a 1-Hz command; a 24-V current loop (the default) can, and a 48-V one
+    lands nearer b* still."""
+    assert PROTOTYPE.coil.inductance == PROTOTYPE.circuit_inductance()
+    fitted = {}
+    for volts in (None, 24.0, 48.0):
+        r = _run(3000.0, duration=3.0, current_drive=True, supply_voltage=volts)
+        fitted[volts] = abs(r.summary()["fitted_inertance_kg"].iloc[-1] - 3000.0)
+    assert fitted[48.0] < fitted[24.0] < fitted[None]
+    for bad in (-24.0, 0.0, float("inf")):
+        with pytest.raises(InerterValueError, match="supply_voltage"):
+            TrackSetup(current_drive=True, supply_voltage=bad)

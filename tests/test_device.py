@@ -62,7 +62,9 @@ def test_prototype_friction_and_coil():
     assert PROTOTYPE.friction == 310.0
     assert PROTOTYPE.coil == PROTOTYPE_COIL
     assert PROTOTYPE.coil.field(1.0) == pytest.approx(2e5, rel=1e-15)
-    assert PROTOTYPE.coil.time_constant == pytest.approx(0.015, rel=1e-15)
+    # the coil's inductance is its magnetic circuit's: L/R = 0.54 s
+    assert PROTOTYPE.coil.inductance == PROTOTYPE.circuit_inductance()
+    assert PROTOTYPE.coil.time_constant == pytest.approx(0.5389, rel=1e-4)
 
 
 def test_prototype_total_force_about_4_kN_at_1A():
@@ -129,7 +131,7 @@ def test_summary_keys_and_values():
     assert s["viscous_torque_share"] == pytest.approx(
         s["viscous_torque_Nm"] / (s["viscous_torque_Nm"] + s["field_torque_Nm"])
     )
-    assert s["coil_time_constant_s"] == pytest.approx(0.015)
+    assert s["coil_time_constant_s"] == pytest.approx(s["circuit_time_constant_s"], rel=1e-15)
     text = PROTOTYPE.summary_text()
     for needle in ("600.00 kg", "Carlson", "Bingham", "xi = 0.8", "delta = 0.9", "magnetic"):
         assert needle in text
@@ -310,7 +312,7 @@ def test_coil_step_current_exact():
     tau = coil.time_constant
     i = coil.step_current(np.array([0.0, 1.0]), np.array([1.0, 0.25]), 0.01)
     np.testing.assert_allclose(
-        i, [1.0 - math.exp(-0.01 / tau), 0.25 + 0.75 * math.exp(-0.01 / tau)], rtol=1e-15
+        i, [1.0 - math.exp(-0.01 / tau), 0.25 + 0.75 * math.exp(-0.01 / tau)], rtol=1e-14
     )
     assert coil.step_current(0.3, 0.9, 0.0) == 0.3
     with pytest.raises(InerterValueError, match="`dt` must be non-negative"):
@@ -493,7 +495,7 @@ def test_the_circuit_inductance_and_a_drive_through_it():
     assert s["circuit_time_constant_s"] == pytest.approx(L / 4.0)
     coil = Coil(turns=400, resistance=4.0, inductance=L, gap_path_length=2e-3, max_current=1.0)
     dev = replace(PROTOTYPE, coil=coil)
-    lag, fast = CoilDrive(dev), CoilDrive(dev, supply_voltage=48.0)
+    lag, fast = CoilDrive(dev, supply_voltage=None), CoilDrive(dev, supply_voltage=48.0)
     i_lag = i_fast = 0.0
     for _ in range(50):  # 50 ms of a full command
         *_, i_lag = lag.step(1e9, 1e-3, i_lag)

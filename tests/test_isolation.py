@@ -239,6 +239,11 @@ def test_the_envelope_is_the_best_fixed_current_and_agrees_with_a_simulation():
     rms = np.sqrt(np.mean(a[:-1] ** 2)) / (0.05 * (2 * np.pi * fk) ** 2 / np.sqrt(2))
     k = list(cur).index(ck)
     assert env["rms"][1, k] == pytest.approx(rms, rel=2e-3)
+    # the single-run path (one simulate per point, no batched kernel) gives the same
+    single = semi_active_envelope(f, cur, engine="single")
+    np.testing.assert_allclose(single["rms"], env["rms"], rtol=2e-3)
+    np.testing.assert_allclose(single["peak"], env["peak"], rtol=1e-4)
+    np.testing.assert_array_equal(single["helps"], env["helps"])
 
 
 def test_transmissibility_cli_envelope(tmp_path):
@@ -283,3 +288,25 @@ def test_the_sais_dynamic_stiffness_is_its_closed_form():
     fine = np.linspace(10.0, 20.0, 2001)
     peak = fine[np.argmax(np.abs(dynamic_stiffness(net, fine)))]
     assert peak == pytest.approx(np.sqrt(5.5e6 / 600.0) / (2 * np.pi), rel=0.01)
+
+
+def test_default_isolator_takes_the_device_chain_and_matches_the_independent_solver():
+    """The default SAI is the prototype through its chain: b, f and the off-state c_vis
+    (which adds to the isolator's own damper); the MR bound is F_MR(1 A)."""
+    from inerter.device import PROTOTYPE
+
+    setup = IsolatorSetup()
+    assert setup.sai.viscous == PROTOTYPE.viscous_coefficient > 700
+    assert (setup.sai.inertance, setup.sai.friction) == (PROTOTYPE.inertance, PROTOTYPE.friction)
+    assert setup.f_max == PROTOTYPE.max_field_force
+    res = run_isolator(setup, duration=6.0)
+    ref = _reference().solve_sdof_scipy(damping=1500.0 + PROTOTYPE.viscous_coefficient,
+                                        inertance=PROTOTYPE.inertance,
+                                        friction=PROTOTYPE.friction, t_end=6.0,
+                                        t_eval=res.time, rtol=1e-11, atol=1e-13)
+    x = res.result.node("payload")[0]
+    assert np.max(np.abs(x - ref["x"])) < 1e-7 * np.max(np.abs(ref["x"]))
+    # the paper's eq. 10 (no c_vis) is a different system: at 1 Hz the SAI-loaded
+    # isolator (0.69 Hz) is above its resonance, where more damping transmits more
+    paper = run_isolator(IsolatorSetup(sai=SAIModel(friction=310.0, model="ideal")), duration=6.0)
+    assert res.steady_amplitude() > paper.steady_amplitude() * 1.05

@@ -227,8 +227,9 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
               "--compensator-power-max).")
 @click.option("--model", type=click.Choice(["nonlinear", "ideal"]), default="nonlinear",
               show_default=True, help="Eq. 7 (with the screw) or eq. 6.")
-@click.option("--f-max", type=float, default=_TRACK.f_max, show_default=True, callback=_nonneg,
-              help="Bound of the MR force [N].")
+@click.option("--f-max", type=float, default=None, callback=_nonneg,
+              help="Bound of the MR force [N] (default: the device chain's field force at "
+              f"its max current, {_TRACK.f_max:.0f} N; the paper's is about 4000).")
 @click.option("--compensator-force-max", "--compensator-max", "compensator_max", type=float,
               default=_TRACK.compensator_max, show_default=True, callback=_nonneg,
               help="Bound of the compensator force [N] (--compensator-max: its older name).")
@@ -239,8 +240,9 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
 @click.option("--current-drive", is_flag=True,
               help="Command a coil current (inverse device chain, coil lag) instead of the force.")
 @click.option("--supply-voltage", type=float, default=None, callback=_positive,
-              help="--current-drive through a current loop limited by this supply [V] (the "
-              "coil then rises at its own L/R while the voltage saturates).")
+              help="--current-drive: the current loop's supply [V] (default "
+              f"{_TRACK.supply_voltage:g}); the coil rises at its own L/R while the voltage "
+              "saturates.")
 @click.option("--duration", type=float, default=10.0, show_default=True, callback=_positive,
               help="Simulated time [s].")
 @click.option("--dt-out", type=float, default=1e-3, show_default=True, callback=_positive,
@@ -284,11 +286,12 @@ def track(target, amplitude, frequency, friction, inertance, compensator, model,
         if inertance is not None:
             sai = replace(sai, inertance=inertance)
     setup = TrackSetup(target=tgt, amplitude=amplitude, frequency=frequency, sai=sai,
-                       compensator=compensator or False, f_max=f_max,
+                       compensator=compensator or False,
+                       f_max=f_max,
                        compensator_max=compensator_max, sample_period=1.0 / sample_rate,
                        current_drive=current_drive,
                        compensator_power_max=compensator_power_max or math.inf,
-                       supply_voltage=supply_voltage)
+                       supply_voltage=supply_voltage or _TRACK.supply_voltage)
     res = run_track(setup, duration=duration, dt=dt_out)
     write_csv(res.to_frame(), output, float_format="%.9g")
     cyc = res.summary()
@@ -336,6 +339,9 @@ def _sdof_options(f):
               help="SAI inertance b [kg].")
 @click.option("--friction", type=float, default=_ISO.sai.friction, show_default=True, callback=_nonneg,
               help="SAI inherent friction f [N].")
+@click.option("--viscous", type=float, default=_ISO.sai.viscous, show_default=True,
+              callback=_nonneg, help="SAI off-state viscous coefficient c_vis [N s/m] (the "
+              "device chain's; the paper's eq. 10 leaves it out: --viscous 0).")
 @click.option("--current", type=float, default=None, callback=_nonneg,
               help="Constant coil current [A] (MR force from the prototype's device chain).")
 @click.option("--controller", type=click.Choice(["inertance"]), default=None,
@@ -354,7 +360,8 @@ def _sdof_options(f):
               help="Image of the payload acceleration and the device force.")
 @click.option("--params", type=click.Path(dir_okay=False), default=None,
               help="Device parameters from a fit (inerter identify's fit.json): k_s, c_s, friction, b, and F_MR for an identified --current.")
-def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, friction, current,
+def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, friction, viscous,
+            current,
             controller, target_inertance, compensator, model, duration, dt_out, output, plot,
             params):
     """The paper's SDOF isolator (eq. 10, Figs. 13-14) under a sinusoidal base motion.
@@ -374,7 +381,7 @@ def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, f
     if target_inertance is not None and controller is None:
         raise click.UsageError("--target-inertance needs --controller inertance.")
     mr = 0.0 if current is None else float(PROTOTYPE.field_force(_check_current(current)))
-    sai = SAIModel(inertance=inertance, friction=friction, mr_force=mr,
+    sai = SAIModel(inertance=inertance, friction=friction, mr_force=mr, viscous=viscous,
                    screw_stiffness=PROTOTYPE.screw_stiffness,
                    screw_damping=PROTOTYPE.screw_damping, model=model)
     if params is not None:
@@ -513,9 +520,11 @@ def transmissibility(mass, stiffness, damping, inertance, friction, fmin, fmax, 
             col = np.full(points, np.nan)
             col[idx] = env["rms"][:, j]
             df[f"rms_transmissibility_{c:g}A"] = col
-        helps = env["frequency_Hz"][env["helps"]]
-        env_msg = ("; the SAI helps at " + (f"{helps.min():.2f}-{helps.max():.2f} Hz"
-                                           if helps.size else "no frequency computed")
+        from .analysis import helps_bands
+
+        bands = helps_bands(env["frequency_Hz"], env["helps"])
+        env_msg = ("; the SAI helps at " + (", ".join(f"{lo:.2f}-{hi:.2f} Hz" for lo, hi in bands)
+                                           if bands else "no frequency computed")
                    + f" (envelope at least {env['envelope'].min():.3f})")
     write_csv(df, output)
     if plot:

@@ -19,7 +19,7 @@ import numpy as np
 from ._errors import InerterValueError
 from .device import SAIDevice
 
-__all__ = ["Target", "CoilDrive", "SemiActive", "InertanceTracking", "Skyhook", "Groundhook",
+__all__ = ["Target", "CoilDrive", "DEFAULT_SUPPLY_VOLTAGE", "SemiActive", "InertanceTracking", "Skyhook", "Groundhook",
            "Hybrid", "ClippedOptimal", "ClippedVoltage", "COMPENSATORS"]
 
 #: the kinds of compensator of :class:`InertanceTracking`
@@ -69,6 +69,11 @@ class Target:
         return out if np.ndim(t) else float(out)
 
 
+#: The coil driver's supply [V] unless told otherwise: a common industrial rail, six
+#: times the prototype coil's 4 V at 1 A.
+DEFAULT_SUPPLY_VOLTAGE = 24.0
+
+
 @dataclass
 class CoilDrive:
     """Current command → MR force through the coil's lag and the device chain.
@@ -82,11 +87,12 @@ class CoilDrive:
     current is the caller's (a controller keeps it in the run's ``memory``), so one
     drive serves many runs.
 
-    With ``supply_voltage`` [V] the driver is a current loop of time constant
-    ``loop_time_constant`` [s] limited by its supply (:meth:`inerter.coil.Coil.
-    driven_current`): the current then rises at the coil's own ``L/R`` while the
-    voltage saturates.  Without it (default) the current follows the command through
-    the first-order lag ``L/R``.
+    The driver is a current loop of time constant ``loop_time_constant`` [s] limited by
+    its supply ``supply_voltage`` [V] (default :data:`DEFAULT_SUPPLY_VOLTAGE`,
+    :meth:`inerter.coil.Coil.driven_current`): while the voltage saturates the current
+    rises at the coil's own ``L/R`` towards ``V/R`` (the prototype, 2.16 H and 4 Ω on
+    24 V: 0 to 1 A in 0.1 s).  ``supply_voltage=None`` is the bare coil behind a
+    voltage equal to ``R`` times the command: the first-order lag ``L/R``.
     """
 
     device: SAIDevice
@@ -196,11 +202,11 @@ class InertanceTracking(SemiActive):
     """Make the device act as an inerter of inertance b*(t) by setting its MR force.
 
     The wanted device force is ``F* = b*·Δa``.  The SAI alone gives
-    ``b·Δa + (f + u)·sgn(Δv)``, so the Coulomb element should carry ``(b* − b)·Δa``
-    (reachable only where that opposes the relative velocity).  With a compensator (a
-    force element in parallel, bound ``compensator_max``) the compensator supplies what
-    remains, ``F_com = b·Δa + (f + u)·sgn(Δv) − F*`` (paper eq. 9, clipped to its bound),
-    so the sum follows F* continuously.
+    ``b·Δa + c_vis·Δv + (f + u)·sgn(Δv)``, so the Coulomb element should carry
+    ``(b* − b)·Δa − c_vis·Δv`` (reachable only where that opposes the relative velocity).
+    With a compensator (a force element in parallel, bound ``compensator_max``) the
+    compensator supplies what remains, ``F_com = b·Δa + c_vis·Δv + (f + u)·sgn(Δv) − F*``
+    (paper eq. 9, clipped to its bound), so the sum follows F* continuously.
 
     Parameters
     ----------
@@ -208,6 +214,9 @@ class InertanceTracking(SemiActive):
         b*(t) [kg], e.g. a :class:`Target`.
     inertance : float
         The device's own b [kg] (known to the controller).
+    viscous : float
+        The device's off-state viscous coefficient c_vis [N·s/m] (known to the
+        controller; 0 in the paper's eq. 9).
     compensator : str or None
         The compensator's force element, if any.
     compensator_max : float
@@ -229,11 +238,12 @@ class InertanceTracking(SemiActive):
     compensator_max: float = 4000.0
     compensator_kind: str = "ideal"
     compensator_power_max: float = math.inf
+    viscous: float = 0.0
 
     def __init__(self, target, inertance, friction, *, ends=("x1", "ground"),
                  mr_element="sai.friction", compensator=None, f_max=4000.0,
                  compensator_max=4000.0, drive=None, sample_period=1e-3,
-                 compensator_kind="ideal", compensator_power_max=math.inf):
+                 compensator_kind="ideal", compensator_power_max=math.inf, viscous=0.0):
         super().__init__(friction=friction, ends=ends, mr_element=mr_element, f_max=f_max,
                          drive=drive, sample_period=sample_period)
         self.target_inertance = target
@@ -242,7 +252,8 @@ class InertanceTracking(SemiActive):
         self.compensator_max = float(compensator_max)
         self.compensator_kind = compensator_kind
         self.compensator_power_max = float(compensator_power_max)
-        for name in ("inertance", "compensator_max"):
+        self.viscous = float(viscous)
+        for name in ("inertance", "compensator_max", "viscous"):
             v = getattr(self, name)
             if not math.isfinite(v) or v < 0:
                 raise InerterValueError(f"`{name}` must be finite and >= 0, got {v!r}.")
@@ -257,15 +268,15 @@ class InertanceTracking(SemiActive):
         return float(self.target_inertance(t))
 
     def desired_force(self, m) -> float:
-        _, _, da = m.relative(*self.ends)
-        return (self.target(m.t) - self.inertance) * da
+        _, dv, da = m.relative(*self.ends)
+        return (self.target(m.t) - self.inertance) * da - self.viscous * dv
 
     def extra_commands(self, m, u, sgn):
         if self.compensator is None:
             return {}, 0.0
         _, dv, da = m.relative(*self.ends)
         want = self.target(m.t) * da
-        sai_force = self.inertance * da + (self.friction + u) * sgn
+        sai_force = self.inertance * da + self.viscous * dv + (self.friction + u) * sgn
         fcom = min(max(sai_force - want, -self.compensator_max), self.compensator_max)
         tension = -fcom  # of the force element: F = F_SAI − F_com
         if self.compensator_kind == "dissipative" and tension * sgn <= 0.0:

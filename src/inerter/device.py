@@ -26,7 +26,8 @@ SAIDevice
 Constants
 ---------
 PROTOTYPE_COIL
-    The prototype's coil (400 turns, 4 Ohm, 60 mH, 2 mm of gap path, 1 A).
+    The prototype's coil (400 turns, 4 Ohm, 2.16 H from its magnetic circuit, 2 mm of
+    gap path, 1 A).
 PROTOTYPE
     ``SAIDevice()``, the paper's prototype (see :class:`SAIDevice` for the check
     of its figures against the paper's).
@@ -46,12 +47,37 @@ from inerter.fluid import MRF_132DG, MRFluid
 
 from ._checks import fmt as _fmt, real as _real, result as _result
 
-__all__ = ["SAIDevice", "PROTOTYPE", "PROTOTYPE_COIL"]
+__all__ = ["SAIDevice", "PROTOTYPE", "PROTOTYPE_COIL", "gap_inductance"]
+
+#: The relative permeability of MRF-132DG at low field, for the coil's inductance.
+FLUID_RELATIVE_PERMEABILITY = 5.0
+
+
+def gap_inductance(turns: float, gap_path_length: float, flywheel_radius: float,
+                   housing_radius: float, flywheel_length: float,
+                   relative_permeability: float = FLUID_RELATIVE_PERMEABILITY) -> float:
+    """Inductance [H] of a coil whose flux crosses the annular fluid gap twice.
+
+    The ideal circuit of :meth:`inerter.coil.Coil.field` (all of ``N I`` across the
+    gaps): in and out, each crossing over half the flywheel's length, so each has the
+    area ``A = π (R1 + R2)/2 · L_d``; the reluctance is ``l_g / (μ0 μ_f A)`` and
+    ``L = μ0 μ_f N² A / l_g``.
+
+    >>> round(gap_inductance(400, 2e-3, 0.045, 0.046, 0.030), 3)
+    2.156
+    """
+    area = math.pi * 0.5 * (flywheel_radius + housing_radius) * flywheel_length
+    return 4e-7 * math.pi * relative_permeability * turns**2 * area / gap_path_length
+
 
 PROTOTYPE_COIL = Coil(
-    turns=400, resistance=4.0, inductance=0.06, gap_path_length=2 * 0.001, max_current=1.0
+    turns=400, resistance=4.0, gap_path_length=2 * 0.001, max_current=1.0,
+    inductance=gap_inductance(400, 2 * 0.001, 0.045, 0.046, 0.030),
 )
-"""The prototype's coil: ``H(1 A) = 400 * 1 / 0.002 = 2e5 A/m``, ``L/R = 15 ms``."""
+"""The prototype's coil: ``H(1 A) = 400 * 1 / 0.002 = 2e5 A/m``; its inductance is its
+magnetic circuit's (:func:`gap_inductance`, 2.16 H with the fluid's μ_r = 5), so
+``L/R = 0.54 s``: a current-mode driver with voltage headroom
+(:class:`~inerter.controllers.CoilDrive`) is what makes it fast."""
 
 _TARGET_INERTANCE = 600.0  # kg, the paper's inherent inertance at 0 A
 
@@ -131,7 +157,8 @@ class SAIDevice:
     - at 1 Hz, 20 mm the peak velocity is ``0.1257 m/s``, so
       ``f + F_field(1 A) + c_vis v = 310 + 3603 + 95 = 4008 N``, 0.2 % above the
       paper's upper force bound of about 4 kN (criterion: within 3 %);
-    - ringing ``sqrt(k_s / b) = 95.7 rad/s`` (15.2 Hz), coil ``L/R = 15 ms``.
+    - ringing ``sqrt(k_s / b) = 95.7 rad/s`` (15.2 Hz); coil ``L = 2.16 H`` from its
+      magnetic circuit, ``L/R = 0.54 s`` (0 to 1 A in 0.1 s through a 24-V driver).
 
     Raises
     ------
@@ -526,16 +553,12 @@ class SAIDevice:
         """
         return math.sqrt(self.screw_stiffness / self.inertance) / (2.0 * math.pi)
 
-    def circuit_inductance(self, relative_permeability: float = 5.0) -> float:
-        """The coil's inductance [H] implied by its own magnetic circuit.
-
-        The same ideal circuit as :meth:`inerter.coil.Coil.field` (all of ``N I`` across
-        the fluid gaps): the flux crosses the annular gap twice, in and out, each over
-        half the flywheel's length, so each crossing has the area
-        ``A = π (R1 + R2)/2 · L_d`` and the reluctance is ``l_g / (μ0 μ_f A)``;
-        ``L = μ0 μ_f N² A / l_g``.  ``relative_permeability`` is the fluid's (MRF-132DG
-        about 5 at low field).  The prototype's coil states 60 mH; its circuit gives
-        about 2 H (L/R about 0.5 s): the stated value is the optimistic end.
+    def circuit_inductance(self, relative_permeability: float = FLUID_RELATIVE_PERMEABILITY
+                           ) -> float:
+        """The coil's inductance [H] implied by its own magnetic circuit
+        (:func:`gap_inductance` of this geometry and coil).  ``relative_permeability``
+        is the fluid's (MRF-132DG about 5 at low field).  The prototype's coil is built
+        with this value; a coil given another ``inductance`` (a measured one) keeps it.
 
         >>> round(PROTOTYPE.circuit_inductance(), 2), round(PROTOTYPE.circuit_inductance(1.0), 3)
         (2.16, 0.431)
@@ -543,9 +566,8 @@ class SAIDevice:
         mu = _real("relative_permeability", relative_permeability)
         if not mu > 0:
             raise InerterValueError(f"`relative_permeability` must be > 0, got {mu!r}.")
-        area = math.pi * 0.5 * (self.flywheel_radius + self.housing_radius) * self.flywheel_length
-        coil = self.coil
-        return 4e-7 * math.pi * mu * coil.turns**2 * area / coil.gap_path_length
+        return gap_inductance(self.coil.turns, self.coil.gap_path_length, self.flywheel_radius,
+                              self.housing_radius, self.flywheel_length, mu)
 
     def summary(
         self, *, frequency: float = 1.0, amplitude: float = 0.020
@@ -673,11 +695,11 @@ class SAIDevice:
             "Fluid",
             f"  {fl.name}: eta = {fl.viscosity:.4g} Pa s",
             "Coil",
-            f"  N = {coil.turns:g}, R = {coil.resistance:g} Ohm, L = {coil.inductance:g} H,"
+            f"  N = {coil.turns:g}, R = {coil.resistance:g} Ohm, L = {coil.inductance:.3g} H,"
             f" l_g = {coil.gap_path_length * 1e3:g} mm, I_max = {coil.max_current:g} A,"
-            f" L/R = {s['coil_time_constant_s'] * 1e3:.2f} ms",
-            f"  its magnetic circuit implies L = {s['circuit_inductance_H']:.2f} H"
-            f" (fluid mu_r = 5), L/R = {s['circuit_time_constant_s']:.2f} s",
+            f" L/R = {s['coil_time_constant_s'] * 1e3:.1f} ms",
+            f"  its magnetic circuit implies L = {s['circuit_inductance_H']:.3g} H"
+            f" (fluid mu_r = 5), L/R = {s['circuit_time_constant_s'] * 1e3:.1f} ms",
             "Forces",
             f"  friction f = {self.friction:.1f} N",
             f"  viscous coefficient c_vis = {s['viscous_coefficient_Ns_per_m']:.1f} N s/m",

@@ -355,13 +355,14 @@ def calibrate_device(device: SAIDevice = PROTOTYPE, basis: str = "eq7", *,
     """The device with its effective area ratio ξ (eq. 5b) set so that a force measure
     at full current equals ``target_force`` [N] (the paper's "about 0–4 kN"):
 
-    - ``"plateau"``: the Coulomb plateau ``f + F_MR(I)`` (the prototype's own basis);
+    - ``"plateau"``: the Coulomb plateau ``f + F_MR(I)`` (the prototype's ξ = 0.8 puts
+      this plateau plus its viscous part at the peak velocity at about 4 kN);
     - ``"ideal"``: the peak of the ideal model (eq. 6) on the rig at ``frequency`` [Hz]
       and ``amplitude`` [m];
     - ``"eq7"``: the peak of eq. 7 on the rig (its ringing included).
 
     Returns ``(device, info)`` with ``info`` the basis, ξ before and after, F_MR at the
-    current before and after and the measure reached.  Raises when no ξ in (0, 1]
+    current before and after, and the measure before and reached.  Raises when no ξ in (0, 1]
     reaches the target.
     """
     from dataclasses import replace
@@ -394,8 +395,16 @@ def calibrate_device(device: SAIDevice = PROTOTYPE, basis: str = "eq7", *,
     out = replace(device, effective_area_ratio=xi)
     return out, {"basis": basis, "target_force_N": float(target_force), "current_A": cur,
                  "effective_area_ratio_before": xi0, "effective_area_ratio": xi,
+                 "measure_before_N": measure(xi0),
                  "field_force_before_N": float(device.field_force(cur)),
                  "field_force_N": float(out.field_force(cur)), "measure_N": measure(xi)}
+
+
+def _device_bound(setup, device: SAIDevice) -> None:
+    """Fill a setup's ``f_max`` left None with ``device``'s field force at max current
+    (one device chain for the force and the current command)."""
+    if setup.f_max is None:
+        object.__setattr__(setup, "f_max", device.max_field_force)
 
 
 # ------------------------------------------------------------------ inertance tracking
@@ -410,6 +419,13 @@ class TrackSetup:
     ``"dissipative"`` (a semi-active damper: it can only absorb power) or ``"active"``
     (an actuator rated ``compensator_max`` [N] and ``compensator_power_max`` [W]); see
     :class:`~inerter.controllers.InertanceTracking`.
+
+    ``f_max`` [N], the MR force's bound, defaults to ``device``'s field force at its
+    coil's ``max_current`` (3603 N for the prototype), so a force command and a current
+    command reach the same force; the paper's "about 4 kN" (the report's reproduction)
+    is ``f_max=4000``.  With ``current_drive`` the coil is driven by a current loop on
+    a ``supply_voltage`` [V] supply (default
+    :data:`~inerter.controllers.DEFAULT_SUPPLY_VOLTAGE`; None: the coil's bare L/R lag).
     """
 
     target: object = None  # controllers.Target; default 3000 kg
@@ -417,17 +433,18 @@ class TrackSetup:
     frequency: float = 1.0
     sai: SAIModel = field(default_factory=lambda: SAIModel(friction=50.0))
     compensator: bool | str = False
-    f_max: float = 4000.0
+    f_max: float | None = None  # default: device.max_field_force
     compensator_max: float = 4000.0
     sample_period: float = 1e-3
     current_drive: bool = False
     device: SAIDevice = PROTOTYPE
     compensator_power_max: float = math.inf
-    supply_voltage: float | None = None  # current drive: a voltage-limited driver [V]
+    supply_voltage: float | None = 24.0  # current drive: the driver's supply [V] (None: L/R)
 
     def __post_init__(self):
         from .controllers import COMPENSATORS, Target
 
+        _device_bound(self, self.device)
         if self.target is None:
             object.__setattr__(self, "target", Target(3000.0))
         comp = self.compensator
@@ -443,10 +460,9 @@ class TrackSetup:
             raise InerterValueError("`compensator_power_max` must be > 0, got "
                                     f"{self.compensator_power_max!r}.")
         if self.supply_voltage is not None and not (
-                self.current_drive and math.isfinite(self.supply_voltage)
-                and self.supply_voltage > 0):
-            raise InerterValueError("`supply_voltage` must be finite and > 0, and needs "
-                                    "`current_drive`.")
+                math.isfinite(self.supply_voltage) and self.supply_voltage > 0):
+            raise InerterValueError("`supply_voltage` must be finite and > 0 (or None: the "
+                                    f"coil's bare lag), got {self.supply_voltage!r}.")
         _pos("amplitude", self.amplitude, allow_zero=False)
         _pos("frequency", self.frequency, allow_zero=False)
         _pos("f_max", self.f_max)
@@ -588,7 +604,7 @@ def run_track(setup: TrackSetup | None = None, *, duration: float = 10.0, dt: fl
         if setup.current_drive else None,
         sample_period=setup.sample_period,
         compensator_kind=setup.compensator or "ideal",
-        compensator_power_max=setup.compensator_power_max,
+        compensator_power_max=setup.compensator_power_max, viscous=setup.sai.viscous,
     )
     res = simulate(track_network(setup), duration=duration, dt=dt, controller=ctrl, **kwargs)
     return TrackResult(setup, res, res.controller_log)
@@ -606,6 +622,12 @@ class IsolatorSetup:
     ``amplitude·sin(2π·frequency·t)``, with (``device="sai"``) the SAI between base and
     payload: its own inertance and friction at 0 A, or at a constant ``current``, or
     under inertance tracking to ``target`` (with the compensator when asked).
+
+    The default SAI is ``sai_device`` (the prototype) at 0 A through its chain,
+    :meth:`SAIModel.from_device` with the ideal model: b = 600 kg, f = 310 N and the
+    off-state viscous term c_vis = 760 N·s/m.  The paper's eq. 10 leaves c_vis out
+    (``SAIModel(friction=310, model="ideal")``, the report's Fig. 14); ``f_max``
+    defaults to the device's field force at max current, as in :class:`TrackSetup`.
     """
 
     mass: float = 557.0
@@ -614,14 +636,19 @@ class IsolatorSetup:
     amplitude: float = 0.05
     frequency: float = 1.0
     device: str = "sai"
-    sai: SAIModel = field(default_factory=lambda: SAIModel(friction=310.0, model="ideal"))
+    sai: SAIModel = None  # default: SAIModel.from_device(device, model="ideal")
     target: object = None  # controllers.Target for inertance tracking; None: passive
     compensator: bool = False
-    f_max: float = 4000.0
+    f_max: float | None = None  # default: device.max_field_force
     compensator_max: float = 4000.0
     sample_period: float = 1e-3
+    sai_device: SAIDevice = PROTOTYPE
 
     def __post_init__(self):
+        if self.sai is None:
+            object.__setattr__(self, "sai", SAIModel.from_device(self.sai_device, model="ideal"))
+        _device_bound(self, self.sai_device)
+        _pos("f_max", self.f_max)
         _pos("mass", self.mass, allow_zero=False)
         _pos("stiffness", self.stiffness)
         _pos("damping", self.damping)
@@ -722,6 +749,7 @@ def run_isolator(setup: IsolatorSetup | None = None, *, duration: float = 20.0,
             target=setup.target, inertance=setup.sai.inertance, friction=setup.sai.friction,
             ends=("payload", "base"), mr_element="sai.friction",
             compensator="compensator" if setup.compensator else None, f_max=setup.f_max,
-            compensator_max=setup.compensator_max, sample_period=setup.sample_period)
+            compensator_max=setup.compensator_max, sample_period=setup.sample_period,
+            viscous=setup.sai.viscous)
     res = simulate(isolator_network(setup), duration=duration, dt=dt, controller=ctrl)
     return IsolatorResult(setup, res, res.controller_log if ctrl else None)
