@@ -17,14 +17,15 @@ def test_reproduce_writes_report_and_figures(tmp_path):
     text = path.read_text()
     for case in RIG_CASES:
         assert any(f"Fig. {case.figure}:" in ln for ln in lines)
-    # device effects, tracking, compensators, isolation, ride, MR frame, identification
-    assert len(lines) == len(RIG_CASES) + 7
+    # device effects, tracking, compensators, isolation, frequency domain, ride, MR frame,
+    # identification
+    assert len(lines) == len(RIG_CASES) + 8
     for case in RIG_CASES:
         png = tmp_path / "rep" / f"fig{case.figure}.png"
         assert png.stat().st_size > 10_000
         assert f"| {case.figure} |" in text
     for name in ("fig8", "dynamic_stiffness", "device_effects", "fig9-0N", "fig9-50N", "fig12", "compensators",
-                 "fig14", "ride", "identification"):
+                 "fig14", "transmissibility", "ride", "identification"):
         assert (tmp_path / "rep" / f"{name}.png").stat().st_size > 10_000
     # the statements the physics of eq. 6/7 must reproduce
     for claim in ("Force rises with current", "grows with frequency", "√(k_s/b)/2π",
@@ -37,6 +38,10 @@ def test_reproduce_writes_report_and_figures(tmp_path):
     assert "partly: only by the peak" in row
     assert "| + the device's c_vis" in text
     assert "## An MR damper with its own dynamics in a frame" in text
+    # conclusion (iii) over frequency: it holds below about 1.6 Hz only
+    row = next(ln for ln in text.splitlines() if ln.startswith("| (iii) The SAI without"))
+    assert "| partly: over 0.30–1.60 Hz, not over 1.87–10.00 Hz |" in row
+    assert "**Calibration basis.**" in text
     row = next(ln for ln in text.splitlines() if ln.startswith("| With the compensator (a semi"))
     assert "NOT reproduced: the compensator must be active" in row
 
@@ -102,3 +107,31 @@ def test_the_force_verdicts_follow_their_numbers():
     assert range_verdict({"a": 4396.0, "b": 6689.0}).startswith("partly: a 4.4 kN within")
     assert range_verdict({"a": 3900.0}) == "reproduced"
     assert range_verdict({"b": 6689.0}).startswith("NOT reproduced")
+
+
+def test_the_frequency_verdicts_follow_their_numbers():
+    from inerter.report import frequency_claims
+
+    f = np.array([0.5, 1.0, 2.0, 5.0])
+    conv = np.array([1.3, 2.5, 0.4, 0.1])
+    rows = frequency_claims(f, conv, [1.0, 0.7, 0.5, 0.5], [1.0, 0.8, 0.5, 0.5],
+                            [1.2, 0.5, 0.48, 0.5])
+    assert rows[0][2] == "partly: over 0.50–1.00 Hz, not over 2.00–5.00 Hz"
+    assert "at 5 Hz: 0.50 against 0.10" in rows[0][1]
+    assert rows[1][2] == "partly: over 1.00–2.00 Hz, not over 0.50–0.50 Hz, 5.00–5.00 Hz"
+    # an SAI that helps everywhere, and friction that never hurts: both reproduced
+    rows = frequency_claims(f, conv, conv * 0.5, conv * 0.6, conv * 0.4)
+    assert rows[0][2] == "reproduced" and rows[1][2] == "reproduced"
+    rows = frequency_claims(f, conv, conv * 2, conv * 2, conv * 3)
+    assert rows[0][2] == "NOT reproduced" and rows[1][2] == "NOT reproduced"
+
+
+def test_the_calibration_basis_is_stated_with_its_numbers():
+    from inerter.device import PROTOTYPE
+    from inerter.report import calibration_lines
+
+    text = "\n".join(calibration_lines(PROTOTYPE))
+    plateau = PROTOTYPE.friction + PROTOTYPE.max_field_force
+    assert f"| Coulomb plateau f + F_MR (`plateau`) | {plateau:.0f} | 0.819 |" in text
+    assert f"F_MR(1 A) = {PROTOTYPE.max_field_force:.0f} N" in text
+    assert f"{PROTOTYPE.coil.inductance:.2f} H" in text

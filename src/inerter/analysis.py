@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -301,7 +302,8 @@ def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
                          stiffness: float = 22000.0, damping: float = 1500.0,
                          amplitude: float = 0.05, device=None, friction: float | None = None,
                          inertance: float | None = None, settle: float = 15.0,
-                         cycles: int = 2, dt: float = 1e-3) -> dict:
+                         cycles: int = 2, dt: float = 1e-3, engine: str = "batch",
+                         progress=None) -> dict:
     """The SDOF isolator's transmissibility with the SAI at each fixed current, and the
     semi-active envelope: the best of them at each frequency.
 
@@ -312,6 +314,12 @@ def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
     ``cycles`` whole periods after ``settle`` seconds: the transmissibility is the RMS
     of the payload's absolute acceleration (the force on it over its mass) over the
     base's, ``rms(a_p) / (A ω² / √2)``; its peak version is beside it.
+
+    ``engine="single"`` runs each pair as its own :func:`~inerter.engine.core.simulate`
+    (exact method) and measures the sampled acceleration (trapezoidal RMS over the
+    window): the same runs without the batched kernel's compilation, for a few hundred
+    points; it agrees with ``"batch"`` to the sampling's O(dt) at the stick/slip kinks.
+    ``progress(k)`` is told after each frequency (``"single"``).
 
     Returns a dict of arrays: ``frequency_Hz``, ``current_A``, ``rms`` and ``peak``
     (frequencies × currents), ``envelope`` (the least ``rms`` per frequency),
@@ -339,19 +347,32 @@ def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
     net = isolator_network(IsolatorSetup(mass=mass, stiffness=stiffness, damping=damping,
                                          amplitude=amplitude, frequency=1.0, device="sai",
                                          sai=sai))
+    if engine not in ("batch", "single"):
+        raise InerterValueError(f"`engine` must be 'batch' or 'single', got {engine!r}.")
     F, C = np.meshgrid(f, cur, indexing="ij")
     bounds = fr + np.asarray(dev.field_force(C.ravel()), dtype=float)
     window = cycles / F.ravel()
     duration = float(np.ceil((settle + window.max()) / dt) * dt)
-    out = steady_cycle(net, duration=duration, dt=dt, window=window, force_at="payload",
-                       reference="payload", vary={"base.frequency": F.ravel(),
-                                                  "sai.friction.bound": bounds})
-    if np.any(out.failed):
-        raise InerterValueError(f"{int(np.sum(out.failed))} runs of the envelope failed: "
-                                f"{out.messages[int(np.flatnonzero(out.failed)[0])]}.")
     acc = amplitude * (2 * math.pi * F) ** 2
-    rms = (out.rms_force_N.reshape(F.shape) / mass) / (acc / math.sqrt(2.0))
-    peak = (out.peak_force_N.reshape(F.shape) / mass) / acc
+    if engine == "batch":
+        out = steady_cycle(net, duration=duration, dt=dt, window=window, force_at="payload",
+                           reference="payload", vary={"base.frequency": F.ravel(),
+                                                      "sai.friction.bound": bounds})
+        if np.any(out.failed):
+            raise InerterValueError(f"{int(np.sum(out.failed))} runs of the envelope failed: "
+                                    f"{out.messages[int(np.flatnonzero(out.failed)[0])]}.")
+        a_rms = out.rms_force_N.reshape(F.shape) / mass
+        a_peak = out.peak_force_N.reshape(F.shape) / mass
+    else:
+        def make(fk, bound):
+            return isolator_network(IsolatorSetup(
+                mass=mass, stiffness=stiffness, damping=damping, amplitude=amplitude,
+                frequency=fk, device="sai", sai=replace(sai, mr_force=bound - fr)))
+
+        a_rms, a_peak = _envelope_single(make, F, bounds.reshape(F.shape),
+                                         window.reshape(F.shape), duration, dt, progress)
+    rms = a_rms / (acc / math.sqrt(2.0))
+    peak = a_peak / acc
     best = np.argmin(rms, axis=1)
     env = rms[np.arange(f.size), best]
     conv = np.abs(frequency_response(
@@ -360,6 +381,41 @@ def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
         f, output="payload"))
     return {"frequency_Hz": f, "current_A": cur, "rms": rms, "peak": peak, "envelope": env,
             "envelope_current_A": cur[best], "conventional": conv, "helps": env < conv}
+
+
+def helps_bands(frequency, helps) -> list:
+    """The contiguous frequency bands ``[(lo, hi), ...]`` [Hz] where ``helps`` is true
+    (e.g. :func:`semi_active_envelope`'s ``helps``), each from its first to its last
+    grid point."""
+    f = np.asarray(frequency, dtype=float)
+    h = np.asarray(helps, dtype=bool)
+    out, start = [], None
+    for k in range(f.size):
+        if h[k] and start is None:
+            start = k
+        if start is not None and (k == f.size - 1 or not h[k + 1]):
+            out.append((float(f[start]), float(f[k])))
+            start = None
+    return out
+
+
+def _envelope_single(make, F, bounds, window, duration, dt, progress):
+    """RMS and peak payload acceleration of each (frequency, bound) run, one
+    :func:`simulate` each (see :func:`semi_active_envelope`)."""
+    from .engine.core import simulate
+
+    a_rms, a_peak = np.empty(F.shape), np.empty(F.shape)
+    for i in range(F.shape[0]):
+        for j in range(F.shape[1]):
+            res = simulate(make(float(F[i, j]), float(bounds[i, j])), duration=duration,
+                           dt=dt, method="exact")
+            t, a = res.time, res.node("payload")[2]
+            m = t >= t[-1] - window[i, j] - 0.5 * dt
+            a_rms[i, j] = math.sqrt(np.trapezoid(a[m] ** 2, t[m]) / (t[m][-1] - t[m][0]))
+            a_peak[i, j] = float(np.max(np.abs(a[m])))
+        if progress:
+            progress(i + 1)
+    return a_rms, a_peak
 
 
 def dynamic_stiffness(network, frequency, *, input: str | None = None,

@@ -53,6 +53,9 @@ def _run_case(case: RigCase, device: SAIDevice, model: str, cycles: int = 4) -> 
     return run_rig(setup, duration=round(duration, 9), dt=1e-3)
 
 
+#: The paper's controllable-force bound, "about 0–4 kN" (Figs. 9–14 reproduce it; the
+#: systems' own default is the device chain's field force at max current, 3603 N)
+PAPER_FORCE_BOUND = 4000.0
 FLUCTUATION_CUTOFF_HZ = 8.0  # content above 8x the highest excitation frequency
 
 
@@ -220,6 +223,7 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
         device.summary_text(),
         "```",
         "",
+        *calibration_lines(device),
         "## Test-rig figures (Figs. 4–6, 8)",
         "",
         "Each case drives one end of the SAI with a sine and records the force at the fixed "
@@ -268,6 +272,7 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
     lines += _tracking_section(out, device, progress)
     lines += _compensator_section(out, device, progress)
     lines += _isolation_section(out, device, progress)
+    lines += _frequency_section(out, device, progress)
     lines += _ride_section(out, progress)
     lines += _mr_frame_section(out, progress)
     lines += _identification_section(out, device, progress)
@@ -275,6 +280,45 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
         lines += _real_damper_section(out, mr_record, mr_columns or DYKE_COLUMNS, progress)
     path = write_text("\n".join(lines), out / "report.md")
     return path
+
+
+def calibration_lines(device: SAIDevice = PROTOTYPE, target: float = PAPER_FORCE_BOUND) -> list:
+    """The device's force calibration, stated: its measure on each basis of
+    :func:`~inerter.systems.calibrate_device` at full current, 1 Hz, 20 mm, and the ξ
+    that would put each on the paper's ``target``; with which bounds the report runs."""
+    from .controllers import DEFAULT_SUPPLY_VOLTAGE
+    from .systems import CALIBRATIONS, calibrate_device
+
+    what = {"plateau": "Coulomb plateau f + F_MR", "ideal": "peak of eq. 6 on the rig",
+            "eq7": "peak of eq. 7 on the rig"}
+    lines = [
+        "**Calibration basis.**  The paper gives forces of \"about 0–4 kN\" without saying "
+        "by which measure.  The prototype's effective area ratio ξ is chosen so that "
+        "f + F_MR(1 A) + c_vis·v̂ is about 4 kN at 1 Hz, 20 mm (the ideal model's plateau "
+        "with its viscous part).  What the same device gives by each measure, and the ξ "
+        f"that would make each {target / 1e3:g} kN (`inerter design --calibrate BASIS`):",
+        "",
+        f"| basis | prototype at {device.coil.max_current:g} A [N] | ξ for {target:.0f} N | "
+        f"F_MR({device.coil.max_current:g} A) then [N] |",
+        "|---|---|---|---|",
+    ]
+    for basis in CALIBRATIONS:
+        _, info = calibrate_device(device, basis, target_force=target)
+        lines.append(f"| {what[basis]} (`{basis}`) | {info['measure_before_N']:.0f} | "
+                     f"{info['effective_area_ratio']:.3f} | {info['field_force_N']:.0f} |")
+    lines += [
+        "",
+        f"The figures below keep this device (ξ = {device.effective_area_ratio:g}) and, where "
+        f"the paper bounds the controllable force, its {target:.0f} N (Figs. 9–14).  The "
+        "package's systems take the device through the same chain by default instead: the "
+        f"MR bound is F_MR({device.coil.max_current:g} A) = {device.max_field_force:.0f} N, "
+        f"the isolator's SAI carries c_vis = {device.viscous_coefficient:.0f} N·s/m, and a "
+        f"current command goes through the coil's {device.coil.inductance:.2f} H "
+        f"(L/R = {device.coil.time_constant:.2f} s, from its magnetic circuit) behind a "
+        f"{DEFAULT_SUPPLY_VOLTAGE:g}-V current driver.",
+        "",
+    ]
+    return lines
 
 
 def _dynamic_stiffness_lines(out: Path, device: SAIDevice) -> list:
@@ -495,7 +539,8 @@ def _tracking_section(out: Path, device: SAIDevice, progress) -> list:
     for key, friction, comp in (("9-0N", 0.0, False), ("9-50N", 50.0, False), ("12", 50.0, True)):
         sai = SAIModel(inertance=device.inertance, friction=friction, mr_force=0.0,
                        screw_stiffness=device.screw_stiffness, screw_damping=device.screw_damping)
-        setup = TrackSetup(target=Target(0.0, 6000.0, 0.0, duration), sai=sai, compensator=comp)
+        setup = TrackSetup(target=Target(0.0, 6000.0, 0.0, duration), sai=sai, compensator=comp,
+                           f_max=PAPER_FORCE_BOUND)
         runs[key] = run_track(setup, duration=duration)
         fig, _ = tracking_figure(runs[key])
         fig.suptitle(f"Fig. {key.split('-')[0]}: b* 0→6000 kg, f = {friction:g} N, "
@@ -620,7 +665,7 @@ def compensator_cases(device: SAIDevice = PROTOTYPE, targets=COMPENSATOR_TARGETS
     out = {}
     for kind in ("none", "ideal", "dissipative", "active"):
         for b in targets:
-            setup = TrackSetup(target=Target(b), sai=sai,
+            setup = TrackSetup(target=Target(b), sai=sai, f_max=PAPER_FORCE_BOUND,
                                compensator=False if kind == "none" else kind,
                                compensator_power_max=rating if kind == "active" else math.inf)
             out[kind, b] = run_track(setup, duration=duration).summary().iloc[-1]
@@ -739,11 +784,11 @@ def isolation_sensitivity(device: SAIDevice = PROTOTYPE) -> dict:
         "eq. 7 (with the screw)": IsolatorSetup(sai=replace(base, model="nonlinear")),
         "eq. 7 + c_vis": IsolatorSetup(sai=replace(base, model="nonlinear", viscous=cvis)),
         "compensator, b* = 600 kg": IsolatorSetup(sai=base, target=Target(device.inertance),
-                                                  compensator=True),
+                                                  compensator=True, f_max=PAPER_FORCE_BOUND),
         # (b* = 3000 kg is left out: with the compensator's 4-kN bound the loop chatters,
         # more than 64 stick/slip events in a 1-ms step)
         "compensator, b* = 1500 kg": IsolatorSetup(sai=base, target=Target(1500.0),
-                                                   compensator=True),
+                                                   compensator=True, f_max=PAPER_FORCE_BOUND),
     }
     ref = {m: conv.steady_amplitude(metric=m) for m in ISOLATION_METRICS}
     out = {}
@@ -787,7 +832,7 @@ def _isolation_section(out: Path, device: SAIDevice, progress) -> list:
             sai=SAIModel(inertance=device.inertance, friction=f, model="ideal")))
     runs["SAI + compensator"] = run_isolator(IsolatorSetup(
         sai=SAIModel(inertance=device.inertance, friction=310.0, model="ideal"),
-        target=Target(device.inertance), compensator=True))
+        target=Target(device.inertance), compensator=True, f_max=PAPER_FORCE_BOUND))
     fig, _ = isolator_figure(runs)
     fig.suptitle("Fig. 14: payload acceleration, 50 mm at 1.0 Hz (resonance)", fontsize=10)
     fig.tight_layout()
@@ -808,11 +853,14 @@ def _isolation_section(out: Path, device: SAIDevice, progress) -> list:
         "1.0 Hz.  The SAI (600 kg, ideal model) at 0 A with its inherent friction; with the "
         "compensator it tracks b* = 600 kg, cancelling the friction.",
         "",
-        "| system | payload acceleration amplitude [m/s²] | conventional / this |",
-        "|---|---|---|",
+        "| system | payload acceleration: peak [m/s²] | RMS·√2 [m/s²] | conventional / this "
+        "(peak) | (RMS) |",
+        "|---|---|---|---|---|",
     ]
+    rms = {k: r.steady_amplitude(metric="rms") for k, r in runs.items()}
     for k, a in amp.items():
-        lines.append(f"| {k} | {a:.3f} | {conv / a:.2f} |")
+        lines.append(f"| {k} | {a:.3f} | {rms[k]:.3f} | {conv / a:.2f} | "
+                     f"{rms['conventional'] / rms[k]:.2f} |")
     fr = [amp[f"SAI, f = {f:g} N"] for f in (310.0, 110.0, 10.0)]
     sens = isolation_sensitivity(device)
     paper = next(iter(sens))
@@ -843,6 +891,126 @@ def _isolation_section(out: Path, device: SAIDevice, progress) -> list:
         lines.append(f"| {name} | " + " | ".join(f"{row[m]:.2f}×" for m in ISOLATION_METRICS)
                      + " |")
     lines += ["", "![Fig. 14](fig14.png)", ""]
+    return lines
+
+
+#: the report's frequency grid [Hz] and envelope currents [A]
+FREQUENCY_GRID = (0.3, 10.0, 24)
+ENVELOPE_CURRENTS = 11
+
+
+def frequency_claims(freq, conventional, envelope, zero_amp, linear_sai) -> list:
+    """The verdict rows on the paper's conclusion (iii) over frequency: ``(statement,
+    numbers, verdict)``.  ``conventional``, ``envelope`` (best fixed current),
+    ``zero_amp`` (the SAI at 0 A with its friction) and ``linear_sai`` (its linear part,
+    no friction) are RMS transmissibilities on ``freq``."""
+    from .analysis import helps_bands
+
+    f = np.asarray(freq, dtype=float)
+    conv, env = np.asarray(conventional), np.asarray(envelope)
+    zero, lin = np.asarray(zero_amp), np.asarray(linear_sai)
+
+    def bands(mask):
+        b = helps_bands(f, mask)
+        return ", ".join(f"{lo:.2f}–{hi:.2f} Hz" for lo, hi in b) if b else "no frequency"
+
+    helps0, helps_env = zero < conv, env < conv
+    worse = ~helps_env
+    above = (f"; above it the SAI transmits more (at {f[-1]:g} Hz: {env[-1]:.2f} against "
+             f"{conv[-1]:.2f})" if worse.any() else "")
+    smaller = lin < zero
+    return [
+        ("(iii) The SAI without compensator isolates better than the conventional system",
+         f"at 0 A below it over {bands(helps0)}; with its current chosen per frequency "
+         f"over {bands(helps_env)}{above}",
+         "reproduced" if helps_env.all() else (
+             f"partly: over {bands(helps_env)}, not over {bands(worse)}" if helps_env.any()
+             else "NOT reproduced")),
+        ("(iii) The smaller the inherent friction, the better",
+         f"no friction (the linear part) below 0 A's f = 310 N over {bands(smaller)}",
+         "reproduced" if smaller.all() else (
+             f"partly: over {bands(smaller)}, not over {bands(~smaller)}" if smaller.any()
+             else "NOT reproduced")),
+    ]
+
+
+def _frequency_section(out: Path, device: SAIDevice, progress) -> list:
+    """Conclusion (iii) over frequency: transmissibility at 0, 0.5, 1 A by stepped sine,
+    the linear parts, and the semi-active envelope."""
+    import matplotlib.pyplot as plt
+
+    from .analysis import helps_bands, semi_active_envelope, frequency_response
+    from .systems import IsolatorSetup, isolator_network
+
+    clock = time.perf_counter()
+    freq = np.unique(np.append(np.geomspace(*FREQUENCY_GRID), 1.0))
+    cur = np.linspace(0.0, device.coil.max_current, ENVELOPE_CURRENTS)
+    env = semi_active_envelope(freq, cur, device=device, engine="single")
+    lin_sai = SAIModel(inertance=device.inertance, friction=0.0,
+                       viscous=device.viscous_coefficient, model="ideal")
+    lin = np.abs(frequency_response(isolator_network(IsolatorSetup(sai=lin_sai)), freq,
+                                    output="payload"))
+    pick = {c: int(np.argmin(np.abs(cur - c))) for c in (0.0, 0.5 * cur[-1], cur[-1])}
+    if progress:
+        progress(f"  frequency domain: {env['rms'].size} stepped-sine runs in "
+                 f"{time.perf_counter() - clock:.1f} s")
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    for lo, hi in helps_bands(freq, env["helps"]):
+        ax.axvspan(lo, hi, color="C2", alpha=0.12, lw=0)
+    ax.loglog(freq, env["conventional"], "k--", lw=1.1, label="conventional (no device)")
+    ax.loglog(freq, lin, "k:", lw=1.1, label="SAI linear part (b, c_vis; no friction)")
+    for (c, j), style in zip(pick.items(), ("C0-o", "C1-o", "C4-o")):
+        ax.loglog(freq, env["rms"][:, j], style, ms=3, lw=0.9, label=f"SAI at {c:g} A")
+    ax.loglog(freq, env["envelope"], "C3-", lw=2.0, label="semi-active envelope (best current)")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("RMS |a_payload| / RMS |a_base|")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    ax.set_title("Transmissibility, base 50 mm (green: where the envelope helps)", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, out / "transmissibility.png", dpi=100)
+    plt.close(fig)
+    claims = frequency_claims(freq, env["conventional"], env["envelope"],
+                              env["rms"][:, pick[0.0]], lin)
+    lines = [
+        "## The frequency domain: where the SAI helps (conclusion iii)",
+        "",
+        "The paper judges the SAI at one frequency, the resonance.  Here the SDOF isolator "
+        "(m = 557 kg, k = 22 kN/m, c = 1500 N·s/m, base 50 mm) is run by stepped sine at "
+        f"{freq.size} frequencies, with the SAI through the device chain (b = "
+        f"{device.inertance:.0f} kg, f + F_MR(I), c_vis = {device.viscous_coefficient:.0f} "
+        f"N·s/m) at each of {cur.size} fixed currents 0–{cur[-1]:g} A: RMS of the steady "
+        "payload acceleration over the base's, after 15 s, over two periods (beside it the "
+        "envelope run's peak over the base's peak: friction flattens or spikes the "
+        "waveform, so the two differ).  The "
+        "*semi-active envelope* is the best fixed current at each frequency; the linear "
+        "parts are python-control's.",
+        "",
+        "| frequency [Hz] | conventional | SAI linear part | "
+        + " | ".join(f"SAI {c:g} A" for c in pick)
+        + " | envelope | its current [A] | envelope, by the peak |",
+        "|---|---|---|" + "---|" * len(pick) + "---|---|---|",
+    ]
+    best = np.argmin(env["rms"], axis=1)
+    for k, fk in enumerate(freq):
+        lines.append(f"| {fk:.2f} | {env['conventional'][k]:.3f} | {lin[k]:.3f} | "
+                     + " | ".join(f"{env['rms'][k, j]:.3f}" for j in pick.values())
+                     + f" | {env['envelope'][k]:.3f} | {env['envelope_current_A'][k]:g} | "
+                     f"{env['peak'][k, best[k]]:.3f} |")
+    lines += ["", "| statement | numbers | verdict |", "|---|---|---|"]
+    for text, numbers, verdict in claims:
+        lines.append(f"| {text} | {numbers} | {verdict} |")
+    lines += [
+        "",
+        "Above the resonance the inerter couples the payload to the base (its linear "
+        "transmissibility tends to b/(m + b) instead of falling as the conventional "
+        "isolator's does), and a current that sticks the device transmits the base motion "
+        "whole: no current helps there.  `inerter transmissibility --envelope` computes the "
+        "same curves for other parameters (with the batched kernel).",
+        "",
+        "![Transmissibility](transmissibility.png)",
+        "",
+    ]
     return lines
 
 
