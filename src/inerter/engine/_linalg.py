@@ -73,7 +73,7 @@ def balance(A, n, Ab, d):
                 if j != i:
                     c += abs(Ab[j, i])
                     r += abs(Ab[i, j])
-            if c == 0.0 or r == 0.0:
+            if c == 0.0 or r == 0.0 or not c + r < np.inf:  # (inf or NaN: leave it)
                 continue
             f = 1.0
             s = c + r
@@ -165,7 +165,7 @@ def expm_many(Am, n, h, taus, out):
         hq = taus[q] * h
         sq = 0
         nq = nrm * taus[q]
-        while nq > 0.25:
+        while nq > 0.25 and sq < 1100:  # (an infinite norm: a NaN propagator, not a hang)
             nq *= 0.5
             sq += 1
         hs = hq / (2.0 ** sq)
