@@ -62,7 +62,6 @@ def test_design_prints_the_summary():
         (["rig", "--current", "3", "--output", "x.csv"], "current"),
         (["rig", "--model", "quantum", "--output", "x.csv"], "--model"),
         (["rig", "--amplitude", "abc", "--output", "x.csv"], "--amplitude"),
-        (["rig", "--duration", "0.0015", "--output", "x.csv"], "duration"),
         (["rig"], "--output"),
         (["rig", "--output", "x.csv", "--bogus", "1"], "--bogus"),
         (["nosuchcommand"], "nosuchcommand"),

@@ -183,7 +183,7 @@ def test_road_comfort_ride_cli(tmp_path):
     df = pd.read_csv(tmp_path / "road.csv")
     assert list(df.columns[:2]) == ["time_s", "road_m"]
     p = run_cli("ride", "--controller", "hybrid", "--road-class", "C", "--speed", "20",
-                "--duration", "4", "--seed", "1", "--output", str(tmp_path / "ride.json"),
+                "--duration", "6", "--seed", "1", "--output", str(tmp_path / "ride.json"),
                 "--timeseries", str(tmp_path / "ride.csv"))
     assert p.returncode == 0, p.stderr
     out = json.loads((tmp_path / "ride.json").read_text())

@@ -213,11 +213,12 @@ def frequency_response(network, frequency, *, output: str, input: str | None = N
         raise InerterValueError(f"`output` {output!r} is not a free node.")
     o = sysc.free.index(output)
     out = np.empty(f.size, dtype=complex)
-    for k, fk in enumerate(f):
-        s = 2j * math.pi * fk
-        Z = M * s * s + C * s + K
-        x = np.linalg.solve(Z[:nf, :nf], -Z[:nf, p])
-        out[k] = x[o]
+    block = max(1, (1 << 21) // max(1, nf * nf))  # (stacked solves, bounded memory)
+    for i in range(0, f.size, block):
+        s = (2j * math.pi * f[i:i + block])[:, None, None]
+        Z = M[None] * s * s + C[None] * s + K[None]
+        x = np.linalg.solve(Z[:, :nf, :nf], -Z[:, :nf, p:p + 1])
+        out[i:i + block] = x[:, o, 0]
     return out
 
 

@@ -14,17 +14,74 @@ import click
 
 from ._errors import InerterError
 from .ride import QuarterCar, run_ride
-from .structures import ShearFrame
+from .structures import MAX_STOREYS, ShearFrame
 from .systems import MR_LAWS as _MR_LAWS
 from .systems import IsolatorSetup, RigSetup, SAIModel, TrackSetup
 
 __all__ = ["main", "cli"]
 
 
+#: the commands that run the engine (and so compile it on a first run)
+_SIMULATING = ("rig", "track", "isolate", "transmissibility", "structure", "ride", "sweep",
+               "identify", "predict", "reproduce")
+#: the file parameters that a command writes (every other path parameter is read)
+_OUTPUTS = ("output", "plot", "summary", "timeseries", "report_path")
+
+
+class _Command(click.Command):
+    """A command whose writes are one transaction: its path parameters are checked before
+    it runs (no output may be an input or another output, or an existing folder; a
+    ``--plot`` must have an image suffix), and every file it writes is renamed into place
+    only when the whole command succeeded (:func:`inerter.io.output_transaction`)."""
+
+    def invoke(self, ctx):
+        from .io import check_paths, output_transaction
+
+        outputs, inputs, folders, figures = {}, {}, [], []
+        for param in self.params:
+            if not isinstance(param.type, click.Path) and param.name != "mr_fit":
+                continue
+            value = ctx.params.get(param.name)
+            if value is None:
+                continue
+            label = param.opts[0] if isinstance(param, click.Option) else param.name.upper()
+            if param.name == "mr_fit":  # FILE[:MODEL]
+                value = str(value).rsplit(":", 1)[0] if ":" in str(value) and not \
+                    Path(str(value)).exists() else value
+            if param.name in _OUTPUTS:
+                outputs[label] = value
+                if isinstance(param.type, click.Path) and not param.type.file_okay:
+                    folders.append(label)
+                if param.name == "plot":
+                    figures.append(label)
+            else:
+                inputs[label] = list(value) if isinstance(value, tuple) else value
+        check_paths(outputs, inputs, folders=folders, figures=figures)
+        if self.name in _SIMULATING and sys.stderr.isatty():  # (a person waits: say why)
+            from .engine._jit import cache_is_warm
+
+            if not cache_is_warm():
+                click.echo("inerter: compiling the simulation engine once (a minute or two on "
+                           "a small machine); later runs start at once.", err=True)
+        import contextlib
+
+        # a result written to standard output keeps it clean: the status line goes to stderr
+        to_stdout = any(str(v) == "-" for v in outputs.values())
+        quiet = contextlib.redirect_stdout(sys.stderr) if to_stdout else contextlib.nullcontext()
+        with output_transaction(), quiet:
+            return super().invoke(ctx)
+
+
 class _Group(click.Group):
     """A group whose usage errors are one line and exit 2."""
 
+    command_class = _Command
+
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not (sys.argv[1:] if args is None else list(args)):  # bare `inerter`: its help
+            with click.Context(self, info_name=prog_name or "inerter", **self.context_settings) as ctx:
+                click.echo(self.get_help(ctx))
+            sys.exit(0)
         try:
             return super().main(args=args, prog_name=prog_name or "inerter",
                                 complete_var=complete_var, standalone_mode=False, **extra)
@@ -55,6 +112,19 @@ def _default(obj, *path):
 
 _RIG, _TRACK, _ISO, _SAI = RigSetup(), TrackSetup(), IsolatorSetup(), SAIModel()
 _FRAME, _CAR = ShearFrame(), QuarterCar()
+
+
+def _no_effect(when: str, *names: str) -> None:
+    """Refuse options given on the command line that do nothing ``when`` (a phrase such as
+    ``"with --device none"``): a user who set them expects them to act."""
+    from click.core import ParameterSource
+
+    ctx = click.get_current_context()
+    given = [p.opts[0] for p in ctx.command.params if p.name in names
+             and ctx.get_parameter_source(p.name) == ParameterSource.COMMANDLINE]
+    if given:
+        raise click.UsageError(f"{', '.join(given)} {'has' if len(given) == 1 else 'have'} "
+                               f"no effect {when}.")
 
 
 def _one_line(msg: str) -> str:
@@ -172,6 +242,10 @@ def rig(amplitude, frequency, current, mr_force, friction, inertance, screw_stif
 
     if current is not None and mr_force is not None:
         raise click.UsageError("give either --current or --mr-force, not both.")
+    if mr_model == "coulomb":
+        _no_effect("with --mr-model coulomb (rigid stick)", "pre_sliding_stiffness")
+    if model == "ideal":
+        _no_effect("with --model ideal (no screw)", "screw_stiffness", "screw_damping")
     sai = SAIModel.from_device(PROTOTYPE, current=current or 0.0, model=model)
     if params is not None:
         from .identify import apply_params
@@ -305,8 +379,10 @@ def track(target, amplitude, frequency, friction, inertance, compensator, model,
     last = cyc.iloc[-1] if len(cyc) else None
     msg = f"wrote {output}"
     if last is not None:
+        reach = last["reachable_fraction"]
+        reach = f"{reach:.0%}" if math.isfinite(reach) else "n/a (no controller sample in it)"
         msg += (f": last cycle target {last['target_inertance_kg']:.0f} kg, fitted "
-                f"{last['fitted_inertance_kg']:.0f} kg, reachable {last['reachable_fraction']:.0%}")
+                f"{last['fitted_inertance_kg']:.0f} kg, reachable {reach}")
         if compensator:
             msg += (f", {compensator} compensator supplies "
                     f"{last['compensator_net_supplied_J']:.1f} J/cycle net, peak "
@@ -374,6 +450,9 @@ def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, f
     from .io import save_figure, write_csv
     from .systems import IsolatorSetup, SAIModel, run_isolator
 
+    if device == "none":
+        _no_effect("with --device none (no SAI)", "inertance", "friction", "viscous", "current",
+                   "controller", "target_inertance", "compensator", "model", "params")
     if current is not None and controller is not None:
         raise click.UsageError("give either --current or --controller, not both.")
     if compensator and controller is None:
@@ -464,11 +543,21 @@ def transmissibility(mass, stiffness, damping, inertance, friction, fmin, fmax, 
     if fmin >= fmax:
         raise click.BadParameter(f"--fmin ({fmin:g}) must be below --fmax ({fmax:g}).",
                                  param_hint="'--fmin'")
+    if fmax > 1e6:
+        raise click.BadParameter(f"must be at most 1e6 Hz (a mechanical network), got {fmax:g}.",
+                                 param_hint="'--fmax'")
     if points < 2:
         raise click.BadParameter(f"must be >= 2, got {points}.", param_hint="'--points'")
+    if not stepped_sine:
+        _no_effect("without --stepped-sine", "stepped_points")
+    if not envelope:
+        _no_effect("without --envelope", "currents", "envelope_points")
     if stepped_points < 1:
         raise click.BadParameter(f"must be >= 1, got {stepped_points}.",
                                  param_hint="'--stepped-points'")
+    from ._limits import check_memory
+
+    check_memory(8.0 * 12 * points, f"--points {points}", "ask for fewer frequencies")
     dev = "sai" if inertance > 0 or friction > 0 else "none"
     if dev == "sai" and inertance == 0:
         raise click.UsageError("a friction-only device needs --inertance > 0 for this model.")
@@ -556,7 +645,8 @@ def _parse_currents(text: str):
 
 
 @cli.command()
-@click.option("--storeys", type=int, default=len(_FRAME.masses), show_default=True, help="Number of storeys.")
+@click.option("--storeys", type=click.IntRange(1, MAX_STOREYS), default=len(_FRAME.masses),
+              show_default=True, help=f"Number of storeys (1-{MAX_STOREYS}).")
 @click.option("--mass", type=float, default=_FRAME.masses[0], show_default=True, callback=_positive,
               help="Floor mass [kg] (every floor).")
 @click.option("--stiffness", type=float, default=_FRAME.stiffnesses[0], show_default=True, callback=_positive,
@@ -601,7 +691,7 @@ def _parse_currents(text: str):
               help="Peak ground acceleration of the synthetic Kanai-Tajimi motion [m/s^2].")
 @click.option("--duration", type=float, default=20.0, show_default=True, callback=_positive,
               help="Length of the synthetic motion [s].")
-@click.option("--seed", type=int, default=1, show_default=True, help="Seed of the synthetic motion.")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="Seed of the synthetic motion.")
 @click.option("--output", type=click.Path(dir_okay=False), required=True,
               help="JSON with peak and RMS drifts and floor accelerations, vs the bare frame.")
 @click.option("--timeseries", type=click.Path(dir_okay=False), default=None,
@@ -611,10 +701,9 @@ def structure(storeys, mass, stiffness, damping_ratio, device, storey, inertance
               time_scale, units, pga, duration, seed, output, timeseries):
     """A shear frame with an SAI, a tuned inerter damper or an MR damper under ground
     motion."""
-    import json
     from dataclasses import replace
 
-    from .io import write_csv, write_text
+    from .io import dumps_json, write_csv, write_text
     from .structures import (GroundMotion, ShearFrame, el_centro, kanai_tajimi,
                              read_ground_motion, run_frame)
     from .systems import SAIModel
@@ -623,6 +712,11 @@ def structure(storeys, mass, stiffness, damping_ratio, device, storey, inertance
         raise click.BadParameter(f"must be >= 1, got {storeys}.", param_hint="'--storeys'")
     if device != "mr" and (mr_fit or mr_voltage or controller != "passive"):
         raise click.UsageError("--mr-fit, --mr-voltage and --controller are for --device mr.")
+    if record is None:  # (before minutes of synthesis: will its run fit in memory?)
+        from .structures import check_frame_work
+
+        check_frame_work(ShearFrame(masses=(mass,) * storeys, stiffnesses=(stiffness,) * storeys,
+                                    damping_ratio=damping_ratio, device="none"), duration)
     if record == "elcentro":
         motion = el_centro(time_scale)
     else:
@@ -653,7 +747,7 @@ def structure(storeys, mass, stiffness, damping_ratio, device, storey, inertance
         out["mr_damper"] = {"model": frame.mr_model, "parameters": dict(frame.mr_params),
                             "controller": controller, "voltage_V": mr_voltage or (
                                 2.25 if controller != "passive" else 0.0)}
-    write_text(json.dumps(out, indent=2), output)
+    write_text(dumps_json(out, "the frame's metrics"), output)
     if timeseries:
         write_csv(res.to_frame(), timeseries)
     click.echo(f"wrote {output}: peak drift storey {storey} "
@@ -704,7 +798,7 @@ def _clipped_voltage(frame, v_max: float, force_weight: float):
               help="Vehicle speed [m/s].")
 @click.option("--duration", type=float, default=60.0, show_default=True, callback=_positive,
               help="Length of the time signal [s].")
-@click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
+@click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="Random seed.")
 @click.option("--dt", "--dt-out", "dt", type=float, default=1e-3, show_default=True,
               callback=_positive, help="Sampling interval [s] (--dt-out as elsewhere).")
 @click.option("--contact-length", type=float, default=None, callback=_positive,
@@ -718,9 +812,10 @@ def road(road_class, speed, duration, seed, dt, contact_length, output, plot):
     import numpy as np
     import pandas as pd
 
-    from .excitation import iso8608_road
+    from .excitation import check_road_rate, iso8608_road
     from .io import save_figure, write_csv
 
+    check_road_rate(speed, dt)
     prof = iso8608_road(road_class, length=max(1000.0, speed * duration), seed=seed,
                         contact_length=contact_length)
     t, z = prof.time_series(speed, duration, dt)
@@ -744,13 +839,11 @@ def road(road_class, speed, duration, seed, dt, contact_length, output, plot):
               help="JSON to write (else printed).")
 def comfort(file, column, time_column, weighting, output):
     """ISO 2631-1 comfort of an acceleration record: weighted RMS, VDV, crest factor."""
-    import json
-
     from .comfort import comfort_of_csv
-    from .io import write_text
+    from .io import dumps_json, write_text
 
     res = comfort_of_csv(file, column, time_column, weighting)
-    text = json.dumps(res, indent=2)
+    text = dumps_json(res, f"the comfort measures of {file}")
     if output:
         write_text(text, output)
         click.echo(f"wrote {output}: weighted RMS {res['weighted_rms_m_s2']:.3f} m/s^2, "
@@ -771,7 +864,7 @@ def comfort(file, column, time_column, weighting, output):
               help="Vehicle speed [m/s].")
 @click.option("--duration", type=float, default=_default(run_ride, "duration"), show_default=True, callback=_positive,
               help="Simulated time [s].")
-@click.option("--seed", type=int, default=_default(run_ride, "seed"), show_default=True, help="Road seed.")
+@click.option("--seed", type=click.IntRange(min=0), default=_default(run_ride, "seed"), show_default=True, help="Road seed.")
 @click.option("--model", type=click.Choice(["ideal", "nonlinear"]), default="ideal",
               show_default=True, help="SAI model (nonlinear: with a car-scale screw compliance).")
 @click.option("--current-drive", is_flag=True, help="Command a coil current (prototype coil lag).")
@@ -780,18 +873,21 @@ def comfort(file, column, time_column, weighting, output):
 @click.option("--plot", type=click.Path(dir_okay=False), default=None, help="Image of the run.")
 def ride(controller, road_class, speed, duration, seed, model, current_drive, output, timeseries, plot):
     """Quarter car with the SAI on an ISO 8608 road: comfort, travel, tyre load, MR power."""
-    import json
-
-    from .io import save_figure, write_csv, write_text
+    from .io import dumps_json, save_figure, write_csv, write_text
     from .ride import QuarterCar, run_ride
 
+    if controller in ("none", "passive"):
+        _no_effect(f"with --controller {controller} (no control law sets a current)",
+                   "current_drive")
+    if controller == "none":
+        _no_effect("with --controller none (a conventional damper, no SAI)", "model")
     car = QuarterCar().with_model(model)
     drive = car.coil_drive() if current_drive else None
     res = run_ride(car, controller=controller, road_class=road_class, speed=speed,
                    duration=duration, seed=seed, drive=drive)
     m = res.metrics()
     m.update(road_class=road_class.upper(), speed_m_s=speed, duration_s=duration, seed=seed)
-    write_text(json.dumps(m, indent=2), output)
+    write_text(dumps_json(m, "the ride's metrics"), output)
     if timeseries:
         write_csv(res.to_frame(), timeseries)
     if plot:
@@ -816,7 +912,7 @@ def ride(controller, road_class, speed, duration, seed, model, current_drive, ou
 @click.option("--screw-damping", "screw_damping", default=None, help="c_s [N s/m]: V or LO:HI.")
 @click.option("--samples", type=int, default=None, help="Number of runs (default 1000).")
 @click.option("--duration", type=float, default=None, help="Simulated time per run [s] (default 10).")
-@click.option("--seed", type=int, default=None, help="Seed of the design (default 1).")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the design (default 1).")
 @click.option("--design", type=click.Choice(["random", "lhs", "sobol", "grid"]), default=None,
               help="Design of experiments (default random).")
 @click.option("--chunk-size", type=int, default=None, help="Runs per task (default 10000).")

@@ -97,7 +97,8 @@ def comfort_measures(a, dt: float, name: str = "Wk") -> dict:
 
     Returns ``weighted_rms_m_s2``, ``rms_m_s2``, ``vdv_m_s1_75`` (vibration dose value
     ``(∫ a_w⁴ dt)^¼``), ``crest_factor`` (peak/r.m.s. of the weighted signal; the
-    standard's basic method holds for ≤ 9), ``comfort`` and ``weighting``.
+    standard's basic method holds for ≤ 9; None, with ``crest_factor_note``, when the
+    weighted signal is zero), ``comfort`` and ``weighting``.
     """
     a = np.asarray(a, dtype=float)
     if not np.all(np.isfinite(a)):
@@ -109,16 +110,25 @@ def comfort_measures(a, dt: float, name: str = "Wk") -> dict:
         "weighted_rms_m_s2": wrms,
         "rms_m_s2": float(np.sqrt(np.mean((a - a.mean()) ** 2))),
         "vdv_m_s1_75": float((np.sum(aw**4) * dt) ** 0.25),
-        "crest_factor": float(np.max(np.abs(aw)) / wrms) if wrms > 0 else float("nan"),
+        # (undefined for a record with no weighted motion: null with its reason)
+        "crest_factor": float(np.max(np.abs(aw)) / wrms) if wrms > 0 else None,
         "comfort": comfort_phrase(wrms),
-    }
+    } | ({} if wrms > 0 else {"crest_factor_note": "undefined: the weighted RMS is 0"})
+
+
+#: the least sample rate [Hz] and length [s] of a record :func:`read_acceleration` takes:
+#: the weightings' one-third-octave bands reach 80 Hz, and the lowest (0.5 Hz) needs
+#: several periods
+MIN_SAMPLE_RATE_HZ = 160.0
+MIN_DURATION_S = 5.0
 
 
 def read_acceleration(path, column: str = "body_acceleration_m_s2",
                       time_column: str = "time_s") -> tuple[np.ndarray, float]:
     """An acceleration record [m/s²] and its sample step [s] from a CSV (``#`` comments
     allowed): ``column`` against ``time_column``, which must be uniformly sampled and
-    increasing, with at least 16 finite samples.  Errors name the file and the column."""
+    increasing, at :data:`MIN_SAMPLE_RATE_HZ` or more and over :data:`MIN_DURATION_S` or
+    more.  Errors name the file and the column."""
     from pathlib import Path
 
     import pandas as pd
@@ -142,7 +152,18 @@ def read_acceleration(path, column: str = "body_acceleration_m_s2",
     dt = np.diff(t)
     if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean() + 1e-12:
         raise InerterValueError(f"{path}: {time_column!r} must be uniformly sampled and increasing.")
-    return a, float(dt.mean())
+    step = float(dt.mean())
+    if not step <= 1.0 / MIN_SAMPLE_RATE_HZ:
+        raise InerterValueError(
+            f"{path}: {time_column!r} steps by {step:g} s ({1 / step:.3g} Hz); the ISO 2631-1 "
+            f"weightings reach {MIN_SAMPLE_RATE_HZ / 2:g} Hz, so at least "
+            f"{MIN_SAMPLE_RATE_HZ:g} samples per second are needed (is the time in "
+            "milliseconds? it must be in seconds).")
+    if not t[-1] - t[0] >= MIN_DURATION_S:
+        raise InerterValueError(
+            f"{path}: the record lasts {t[-1] - t[0]:.3g} s; a comfort figure needs at least "
+            f"{MIN_DURATION_S:g} s (ISO 2631-1 asks for a minute or more).")
+    return a, step
 
 
 def comfort_of_csv(path, column: str = "body_acceleration_m_s2", time_column: str = "time_s",

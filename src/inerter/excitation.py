@@ -28,7 +28,7 @@ import numpy as np
 from ._errors import InerterValueError
 
 __all__ = ["Signal", "Constant", "Sine", "Ramp", "MultiSine", "Recorded", "ISO8608_CLASSES",
-           "RoadProfile", "iso8608_road", "bump", "step"]
+           "RoadProfile", "iso8608_road", "check_road_rate", "bump", "step"]
 
 
 def _finite(name: str, value: float) -> float:
@@ -88,6 +88,11 @@ class Sine(Signal):
             raise InerterValueError(f"`amplitude` must be positive, got {self.amplitude!r}.")
         if self.frequency <= 0:
             raise InerterValueError(f"`frequency` must be positive, got {self.frequency!r}.")
+        acc = self.amplitude * self.omega * self.omega  # (inf, not an error, if it overflows)
+        if not max(abs(self.offset), self.amplitude, acc) < 1e100:  # (the engine's overflow
+            raise InerterValueError(                                 # line: nothing physical)
+                f"a sine of amplitude {self.amplitude:g} at {self.frequency:g} Hz has an "
+                f"acceleration amplitude of {acc:g}: far outside any physical range.")
 
     @property
     def omega(self) -> float:
@@ -252,7 +257,7 @@ class RoadProfile:
         if not self.length:
             return None
         N = self.length / dx
-        if abs(N - round(N)) > 1e-9 * N:
+        if not N < 2**26 or abs(N - round(N)) > 1e-9 * N:  # (the sum instead: bounded)
             return None
         N = int(round(N))
         k = self.n * self.length
@@ -277,8 +282,18 @@ class RoadProfile:
 
     def time_series(self, speed: float, duration: float, dt: float = 1e-3):
         """Times [s] and heights [m] under a wheel at ``speed`` [m/s], every ``dt``."""
-        if not speed > 0:
-            raise InerterValueError(f"`speed` must be positive, got {speed!r}.")
+        from ._limits import check_memory
+
+        if not (math.isfinite(speed) and speed > 0):
+            raise InerterValueError(f"`speed` must be finite and positive, got {speed!r}.")
+        if not (math.isfinite(duration) and duration > 0 and math.isfinite(dt) and dt > 0):
+            raise InerterValueError(f"`duration` and `dt` must be finite and positive, got "
+                                    f"{duration!r} and {dt!r}.")
+        if self.n.size:
+            check_road_rate(speed, dt, float(np.max(self.n)))
+        n = duration / dt + 1
+        check_memory(16.0 * n, f"a road of {duration:g} s at {dt:g} s ({n:.3g} samples)",
+                     "use a shorter duration or a coarser step")
         t = np.arange(0.0, duration + 0.5 * dt, dt)
         z = self._on_grid(speed * dt, t.size)
         return t, (self.height(speed * t) if z is None else z)
@@ -288,6 +303,18 @@ class RoadProfile:
         (one sample beyond ``duration``)."""
         t, z = self.time_series(speed, duration + dt, dt)
         return Recorded(t, z)
+
+
+def check_road_rate(speed: float, dt: float, n_max: float = 2.83) -> None:
+    """Refuse a road whose shortest wavelength ``1/n_max`` [m] passes a wheel at
+    ``speed`` [m/s] at or above the Nyquist rate of the step ``dt`` [s] (it would come
+    back aliased)."""
+    f_top = n_max * speed
+    if not f_top < 0.5 / dt:
+        raise InerterValueError(
+            f"at {speed:g} m/s the road's shortest wavelength ({1 / n_max:.3g} m) passes at "
+            f"{f_top:.3g} Hz, at or above the Nyquist rate {0.5 / dt:g} Hz of the step "
+            f"{dt:g} s: use a lower `speed` or a step below {0.5 / f_top:.3g} s.")
 
 
 def iso8608_road(road_class: str = "C", *, length: float = 1000.0, seed: int = 0,
@@ -303,8 +330,14 @@ def iso8608_road(road_class: str = "C", *, length: float = 1000.0, seed: int = 0
     key = str(road_class).upper()
     if key not in ISO8608_CLASSES:
         raise InerterValueError(f"`road_class` must be one of A-H, got {road_class!r}.")
-    if not (length > 0 and 0 < n_min < n_max):
-        raise InerterValueError("need length > 0 and 0 < n_min < n_max.")
+    if not (math.isfinite(length) and length > 0 and 0 < n_min < n_max < math.inf):
+        raise InerterValueError("need a finite length > 0 and 0 < n_min < n_max.")
+    from ._limits import check_memory
+
+    count = (n_max - n_min) * length if n_components is None else min(
+        n_components, (n_max - n_min) * length)
+    check_memory(40.0 * count, f"a road of {length:g} m ({count:.3g} components)",
+                 "use a shorter road (a lower speed or a shorter duration)")
     dn = 1.0 / length
     n = np.arange(math.ceil(n_min / dn), math.floor(n_max / dn) + 1) * dn
     if n_components is not None and n_components < n.size:
@@ -313,7 +346,9 @@ def iso8608_road(road_class: str = "C", *, length: float = 1000.0, seed: int = 0
     G = ISO8608_CLASSES[key] * (n / N0) ** (-waviness)
     amp = np.sqrt(2 * G * dn)
     if contact_length:
-        amp = amp / np.sqrt(1 + (n * math.pi * contact_length) ** 2)
+        amp = amp / np.hypot(1.0, n * math.pi * contact_length)
+    if not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise InerterValueError(f"`seed` must be an integer >= 0, got {seed!r}.")
     ph = np.random.default_rng(seed).uniform(0, 2 * np.pi, n.size)
     on_grid = n_components is None or n_components >= n.size
     return RoadProfile(n, amp, ph, key, length if on_grid else None)

@@ -478,8 +478,9 @@ def load_params(path) -> dict:
         data = json.loads(p.read_text())
     except FileNotFoundError:
         raise InerterValueError(f"{p}: no such file.") from None
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InerterValueError(f"{p}: not a readable JSON fit file ({exc}).") from None
+    except (OSError, ValueError) as exc:  # (JSON and UTF-8 errors are ValueErrors)
+        raise InerterValueError(f"{p}: not a readable JSON fit file "
+                                f"({' '.join(str(exc).split())[:120]}).") from None
 
     def val(key, required=True):
         try:
@@ -572,17 +573,65 @@ class RigIdentification:
                 + self.fit.to_markdown() + "\n")
 
 
+#: a fit whose residual RMS exceeds this share of the force's RMS explains too little
+POOR_FIT = 0.5
+
+
+def check_record(rec) -> None:
+    """Refuse a record with nothing to fit (a constant force or displacement), before
+    any fitting."""
+    for what, values in (("force_N", rec.force), ("x1_m", rec.x1)):
+        if not np.ptp(np.asarray(values, dtype=float)) > 0:
+            raise InerterValueError(f"{rec.name}: {what} is constant ({float(values[0]):g}): "
+                                    "nothing to fit; is it the right column?")
+
+
+def fit_problem(fit: FitResult, records) -> str | None:
+    """Why a fit must not be reported as a result (None when it may): a residual large
+    against the force it explains, a singular or ill-conditioned Jacobian (standard
+    errors not finite), or a standard error larger than its value."""
+    for r in records:
+        scale = float(np.sqrt(np.mean((r.force - np.mean(r.force)) ** 2)))
+        share = fit.rms_residual[r.name] / scale if scale > 0 else math.inf
+        if not share <= POOR_FIT:
+            return (f"{r.name}: the fit leaves {share:.0%} of the force's RMS unexplained "
+                    "(more than half): check the columns' units and scales (--columns "
+                    "NAME=COLUMN*SCALE) and that force_N is the measured force")
+    scale = max(float(np.sqrt(np.mean((r.force - np.mean(r.force)) ** 2))) for r in records)
+    for name in fit.fitted:
+        v, se = fit.values[name], fit.stderr.get(name)
+        if se is None:
+            continue
+        if not math.isfinite(se):
+            return (f"the fit is ill-conditioned: {name} has no finite standard error (the "
+                    "records do not determine it; add records at other currents or "
+                    "frequencies, or hold it fixed)")
+        if name == "force_offset_N":  # (its value may well be 0: judged on the force scale)
+            if se > 0.1 * scale:
+                return (f"the force offset is undetermined (± {se:.3g} N against a force RMS of "
+                        f"{scale:.3g} N)")
+        elif se > abs(v):
+            return (f"{name} = {v:.4g} ± {se:.3g}: its standard error exceeds its value, so the "
+                    "records do not determine it (add records, or hold it fixed)")
+    return None
+
+
 def identify_rig(records, *, friction: float | None = None, fit_inertance: bool = False,
                  inertance: float | None = None, transient: float | None = None,
-                 slow_frequency: float = 0.2) -> RigIdentification:
+                 slow_frequency: float = 0.2, check: bool = True) -> RigIdentification:
     """Identify eq. 7 from rig ``records`` the way the paper does.
 
     Without ``friction`` [N], a slow (<= ``slow_frequency`` Hz) record at 0 A, if there is
     one, gives the friction first (:func:`identify_friction`) and is left out of the
     joint fit (:func:`fit_rig`); otherwise the friction is fitted jointly with
-    F_MR(0 A) = 0.  ``inertance`` [kg] defaults to the prototype's.
+    F_MR(0 A) = 0.  ``inertance`` [kg] defaults to the prototype's.  With ``check``
+    (default) a degenerate record is refused before fitting and a fit that does not
+    explain its records (:func:`fit_problem`) raises instead of being returned.
     """
     recs = list(records)
+    if check:
+        for r in recs:
+            check_record(r)
     b = inertance if inertance is not None else PROTOTYPE.inertance
     source, name, stderr = ("fixed" if friction is not None else "joint"), None, None
     if friction is None:
@@ -596,4 +645,7 @@ def identify_rig(records, *, friction: float | None = None, fit_inertance: bool 
                 raise InerterValueError("only a friction record was given; add records to fit.")
     fit = fit_rig(recs, friction=friction, fit_inertance=fit_inertance, inertance=b,
                   transient=transient)
+    problem = fit_problem(fit, recs) if check else None
+    if problem:
+        raise InerterValueError(f"no fit reported: {problem}.")
     return RigIdentification(fit, recs, source, name, stderr)

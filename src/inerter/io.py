@@ -1,39 +1,240 @@
-"""Files in and out.  Every write is atomic: a temporary file in the target's folder,
-then a rename, so an interrupted run never leaves a half-written result and an
-existing file is only replaced by a complete one."""
+"""Files in and out.
+
+Every write is atomic: a temporary file beside its target, then a rename, so an
+interrupted run never leaves a half-written result and an existing file is only replaced
+by a complete one.  Inside :func:`output_transaction` (every command of the CLI runs in
+one) the renames wait until the whole command has succeeded: a command that fails late
+leaves every old file as it was.  ``-`` is standard output and a device file (e.g.
+``/dev/null``) is written to, never replaced.  Files get the permissions the umask gives.
+"""
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import os
+import shutil
+import signal
+import sys
 import tempfile
 from pathlib import Path
 
 from ._errors import InerterValueError
 
-__all__ = ["atomic_path", "write_csv", "write_text", "save_figure", "Record", "read_record",
-           "write_record"]
+__all__ = ["atomic_path", "output_transaction", "check_paths", "after_commit", "dumps_json",
+           "write_csv",
+           "write_text", "save_figure", "Record", "read_record", "write_record"]
+
+_ACTIVE: contextvars.ContextVar = contextvars.ContextVar("inerter_outputs", default=None)
+
+
+def _umask_mode() -> int:
+    """The mode a new regular file gets under the process's umask (0644 under 022)."""
+    old = os.umask(0o022)
+    os.umask(old)
+    return 0o666 & ~old
+
+
+def _special(path: Path) -> bool:
+    """``-`` (standard output) or an existing non-regular file (a device, a FIFO)."""
+    if str(path) == "-":
+        return True
+    try:
+        return path.exists() and not path.is_file() and not path.is_dir()
+    except OSError:
+        return False
+
+
+def _place(tmp: str, path: Path) -> None:
+    """Put a finished temporary onto its target: a rename, or a copy into standard
+    output or a device (which must not be replaced by a regular file)."""
+    if str(path) == "-":
+        with open(tmp, "rb") as src:
+            sys.stdout.flush()
+            shutil.copyfileobj(src, sys.stdout.buffer)
+            sys.stdout.buffer.flush()
+        os.unlink(tmp)
+    elif _special(path):
+        with open(tmp, "rb") as src, open(path, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+        os.unlink(tmp)
+    else:
+        os.replace(tmp, path)
+
+
+class _Transaction:
+    """The writes of one command: finished temporaries waiting for their rename."""
+
+    def __init__(self):
+        self.pending: list[tuple[str, Path]] = []
+        self.after: list = []
+        self.stack = None  # (holds the SIGTERM handler once a temporary waits)
+        self.armed = False
+
+    def hold(self, tmp: str, path: Path) -> None:
+        """Keep a finished temporary for the commit (SIGTERM now unwinds)."""
+        if not self.armed and self.stack is not None:
+            self.stack.enter_context(_sigterm_unwinds())
+            self.armed = True
+        self.pending.append((tmp, path))
+
+    def commit(self) -> None:
+        for tmp, path in self.pending:
+            _place(tmp, path)
+        self.pending.clear()
+        for fn in self.after:
+            fn()
+
+    def discard(self) -> None:
+        for tmp, _ in self.pending:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        self.pending.clear()
+
+
+def after_commit(fn) -> None:
+    """Run ``fn()`` once the current command's outputs are in place (now, outside an
+    :func:`output_transaction`): e.g. removing what a result was assembled from."""
+    tx = _ACTIVE.get()
+    if tx is None:
+        fn()
+    else:
+        tx.after.append(fn)
+
+
+def _terminate(signum, frame):  # SIGTERM: unwind like Ctrl-C, so temporaries are removed
+    raise SystemExit(128 + signum)
+
+
+_UNWIND_DEPTH = 0  # nesting of _sigterm_unwinds (the handler is set at 0 -> 1)
+_UNWIND_OLD: list = []  # the handler it replaced
 
 
 @contextlib.contextmanager
-def atomic_path(path, suffix: str | None = None):
-    """Yield a temporary path beside ``path``; rename it onto ``path`` on success."""
-    path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
+def _sigterm_unwinds():
+    """While temporaries exist, SIGTERM unwinds the stack (removing them) instead of
+    killing the process on the spot.  Only then: a handler cannot run inside a compiled
+    kernel, and a kill must still stop a long computation that has written nothing."""
+    global _UNWIND_DEPTH
+    if _UNWIND_DEPTH == 0:
+        with contextlib.suppress(ValueError):  # (only the main thread may set handlers)
+            _UNWIND_OLD[:] = [signal.signal(signal.SIGTERM, _terminate)]
+    _UNWIND_DEPTH += 1
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InerterValueError(f"cannot create folder {str(parent)!r}: {exc.strerror}.") from None
-    if path.is_dir():
-        raise InerterValueError(f"output {str(path)!r} is a folder, not a file.")
-    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=suffix or path.suffix)
-    os.close(fd)
+        yield
+    finally:
+        _UNWIND_DEPTH -= 1
+        if _UNWIND_DEPTH == 0 and _UNWIND_OLD:
+            signal.signal(signal.SIGTERM, _UNWIND_OLD.pop())
+
+
+@contextlib.contextmanager
+def output_transaction():
+    """Defer the renames of every :func:`atomic_path` inside until the block has
+    succeeded; on any failure (an exception, Ctrl-C, SIGTERM once a temporary exists)
+    remove the temporaries and leave every target as it was."""
+    tx = _Transaction()
+    token = _ACTIVE.set(tx)
     try:
-        yield Path(tmp)
-        os.replace(tmp, path)
+        with contextlib.ExitStack() as stack:
+            tx.stack = stack
+            yield tx
+            tx.commit()
     except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+        tx.discard()
         raise
+    finally:
+        _ACTIVE.reset(token)
+
+
+def _real(path) -> str:
+    return os.path.realpath(os.fspath(path))
+
+
+def check_paths(outputs: dict, inputs: dict | None = None, *, folders=(), figures=()) -> None:
+    """Refuse, before any work, outputs that would clobber an input or each other.
+
+    ``outputs`` and ``inputs`` map an option's name (``"--output"``) to a path, a list of
+    paths or None.  An output is refused when it is (after resolving links) one of the
+    inputs or another output, when it is an existing folder (except the names in
+    ``folders``, which are folders), when a folder output is an existing file, and, for
+    the names in ``figures``, when its suffix is not an image format matplotlib writes.
+    ``-`` and device files are exempt from the sameness checks.
+    """
+    def items(mapping):
+        for name, value in (mapping or {}).items():
+            if value is None:
+                continue
+            for p in (value if isinstance(value, (list, tuple)) else [value]):
+                yield name, Path(p)
+
+    seen: dict[str, str] = {}
+    ins = {_real(p): (name, p) for name, p in items(inputs)}
+    for name, p in items(outputs):
+        if _special(p):
+            continue
+        real = _real(p)
+        if real in ins:
+            iname, ip = ins[real]
+            raise InerterValueError(f"{name} {str(p)!r} is the input {iname} "
+                                    f"{str(ip)!r}: an output never replaces an input.")
+        if real in seen:
+            raise InerterValueError(f"{seen[real]} and {name} are the same file {str(p)!r}.")
+        seen[real] = name
+        if name in folders:
+            if p.exists() and not p.is_dir():
+                raise InerterValueError(f"{name} {str(p)!r} is a file, not a folder.")
+        elif p.is_dir():
+            raise InerterValueError(f"{name} {str(p)!r} is a folder, not a file.")
+        if name in figures:
+            _figure_format(p, name)
+
+
+def _figure_format(path: Path, name: str = "") -> str:
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    known = FigureCanvasBase.get_supported_filetypes()
+    if fmt not in known:
+        raise InerterValueError(f"{name + ' ' if name else ''}{path}: unknown image format "
+                                f"{fmt!r} (use one of "
+                                f"{', '.join(sorted(known))}).")
+    return fmt
+
+
+@contextlib.contextmanager
+def atomic_path(path, suffix: str | None = None, *, defer: bool = True):
+    """Yield a temporary path beside ``path``; put it onto ``path`` on success.
+
+    Inside an :func:`output_transaction` (and with ``defer``) the rename waits for the
+    transaction's end.  ``-`` and device files are copied into, not replaced."""
+    path = Path(path)
+    special = _special(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not special:
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InerterValueError(f"cannot create folder {str(parent)!r}: "
+                                    f"{exc.strerror}.") from None
+        if path.is_dir():
+            raise InerterValueError(f"output {str(path)!r} is a folder, not a file.")
+    name = "stdout" if str(path) == "-" else path.name
+    with _sigterm_unwinds():
+        fd, tmp = tempfile.mkstemp(dir=None if special else parent, prefix=f".{name}.",
+                                   suffix=suffix or path.suffix)
+        os.close(fd)
+        try:
+            yield Path(tmp)
+            os.chmod(tmp, _umask_mode())
+            tx = _ACTIVE.get()
+            if tx is not None and defer:
+                tx.hold(tmp, path)
+            else:
+                _place(tmp, path)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
 
 
 def write_csv(frame, path, *, float_format: str = "%.9g") -> Path:
@@ -78,6 +279,38 @@ def _numeric_csv(frame, path, float_format):
             f.writelines([fmt % row for row in zip(*cols)])
 
 
+def _nonfinite(obj, where=""):
+    """The first key path whose value is a float that is not finite (None if none)."""
+    import math
+
+    if isinstance(obj, float):
+        return None if math.isfinite(obj) else (where or "the value", obj)
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            hit = _nonfinite(v, f"{where}.{k}" if where else str(k))
+            if hit:
+                return hit
+    if isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            hit = _nonfinite(v, f"{where}[{i}]")
+            if hit:
+                return hit
+    return None
+
+
+def dumps_json(obj, what: str = "the result") -> str:
+    """``obj`` as indented JSON; a NaN or infinity anywhere is an error naming its key
+    (a number that overflowed or is undefined is never written as a result; a value that
+    can be undefined is written as ``null`` with a note by its producer)."""
+    import json
+
+    hit = _nonfinite(obj)
+    if hit:
+        raise InerterValueError(f"{what}: {hit[0]} is {hit[1]!r}, not a finite number; "
+                                "check the inputs that produce it.")
+    return json.dumps(obj, indent=2, allow_nan=False)
+
+
 def write_text(text: str, path) -> Path:
     """Write text (UTF-8), atomically."""
     with atomic_path(path) as tmp:
@@ -88,11 +321,7 @@ def write_text(text: str, path) -> Path:
 def save_figure(fig, path, **kwargs) -> Path:
     """Save a matplotlib figure, atomically; the format follows the suffix."""
     path = Path(path)
-    fmt = path.suffix.lstrip(".").lower() or "png"
-    known = fig.canvas.get_supported_filetypes()
-    if fmt not in known:
-        raise InerterValueError(f"{path}: unknown image format {fmt!r} (use one of "
-                                f"{', '.join(sorted(known))}).")
+    fmt = _figure_format(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt, **kwargs)
     return path

@@ -487,7 +487,9 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
                    global_stage: bool = False) -> ModelComparison:
     """Fit each of ``models`` to ``record`` and judge them on data the fits did not see:
     the record's last ``1 - train_fraction`` (default 0.4 of it) or, with ``validate``
-    (another record), that whole record."""
+    (another record), that whole record.  A degenerate record is refused before fitting,
+    and a model that leaves more than half the force unexplained on its own training
+    part (NRMSE > :data:`inerter.identify.POOR_FIT`) raises instead of being compared."""
     models = [models] if isinstance(models, str) else list(models)
     if not models:
         raise InerterValueError("give at least one model.")
@@ -502,6 +504,11 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
     if validate is not None and (validate.velocity is None or validate.voltage is None):
         raise InerterValueError(f"{validate.name}: the validation record needs "
                                 "velocity_m_s and voltage_V columns.")
+    from .identify import POOR_FIT, check_record
+
+    for rec in (record, validate):
+        if rec is not None:
+            check_record(rec)
     n = record.time.size
     if validate is None:
         frac = 0.6 if train_fraction is None else float(train_fraction)
@@ -521,6 +528,11 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
         if validate is not None:
             f.nrmse_validation = nrmse(validate.force, f.force(
                 validate.time, validate.x1, validate.velocity, validate.voltage, substeps))
+        if not f.nrmse_train <= POOR_FIT:  # (NaN too: a fit that explains nothing)
+            raise InerterValueError(
+                f"no fit reported: {m} leaves {f.nrmse_train:.0%} of {record.name}'s force "
+                "unexplained on its own training part (more than half): check the columns' "
+                "units and scales (--columns NAME=COLUMN*SCALE) and that force_N is the force.")
         fits[m] = f
     return ModelComparison(record.name, fits, (tr.start, tr.stop),
                            None if va is None else (va.start, va.stop),

@@ -939,7 +939,7 @@ def _frequency_section(out: Path, device: SAIDevice, progress) -> list:
     the linear parts, and the semi-active envelope."""
     import matplotlib.pyplot as plt
 
-    from .analysis import helps_bands, semi_active_envelope, frequency_response
+    from .analysis import frequency_response, helps_bands, semi_active_envelope
     from .systems import IsolatorSetup, isolator_network
 
     clock = time.perf_counter()

@@ -23,7 +23,7 @@ from ._errors import InerterValueError
 from .comfort import comfort_measures
 from .controllers import (ClippedOptimal, Groundhook, Hybrid, InertanceTracking, Skyhook, Target)
 from .engine.core import SimulationResult, simulate
-from .excitation import iso8608_road
+from .excitation import check_road_rate, iso8608_road
 from .network import Network
 from .systems import SAIModel, coulomb_sai, sai_network
 
@@ -224,6 +224,12 @@ class RideResult:
         return self.result.forces["sai.friction"] * w
 
     def metrics(self) -> dict:
+        kept = self.time[-1] - self.time[0] - self.transient
+        if not kept >= 1.0:
+            raise InerterValueError(
+                f"`duration` ({self.time[-1] - self.time[0]:g} s) must be at least 1 s longer "
+                f"than the transient the metrics leave out ({self.transient:g} s); ISO 2631-1 "
+                "asks for a minute or more.")
         m = self._steady()
         dt = self.time[1] - self.time[0]
         a = self.body_acceleration[m]
@@ -271,11 +277,15 @@ def run_ride(car: QuarterCar | None = None, *, controller: str = "passive", road
         car = replace(car, sai=None)
     if not speed > 0:
         raise InerterValueError(f"`speed` must be positive, got {speed!r}.")
+    if not transient >= 0:
+        raise InerterValueError(f"`transient` must be >= 0, got {transient!r}.")
     from .excitation import Signal
 
     if isinstance(road, Signal):
         sig = road
     else:
+        if road is None:  # (before a road as long as the drive is built)
+            check_road_rate(speed, dt)
         prof = road if road is not None else iso8608_road(
             road_class, length=max(1000.0, speed * duration), seed=seed)
         sig = prof.signal(speed, duration, dt)

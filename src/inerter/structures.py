@@ -111,6 +111,10 @@ def read_ground_motion(path, *, units: str = "m/s2") -> GroundMotion:
         raise InerterValueError(f"{p}: {str(exc).split(': ', 1)[-1]}") from None
 
 
+#: the most storeys a :class:`ShearFrame` may have (its matrices are dense: n² entries)
+MAX_STOREYS = 200
+
+
 def kanai_tajimi(*, duration: float = 20.0, dt: float = 0.01, pga: float = 3.0,
                  omega_g: float = 15.6, zeta_g: float = 0.6, seed: int = 0,
                  rise: float = 2.0, decay_start: float | None = None,
@@ -122,6 +126,14 @@ def kanai_tajimi(*, duration: float = 20.0, dt: float = 0.01, pga: float = 3.0,
     [m/s²].  Defaults: firm soil (ω_g = 15.6 rad/s, ζ_g = 0.6)."""
     if not (duration > 0 and dt > 0 and pga > 0 and omega_g > 0 and zeta_g > 0):
         raise InerterValueError("kanai_tajimi: duration, dt, pga, omega_g, zeta_g must be > 0.")
+    if not pga <= 1000.0:
+        raise InerterValueError(f"`pga` must be at most 1000 m/s² (about 100 g; recorded "
+                                f"motions stay below 30), got {pga!r}.")
+    from ._limits import check_memory
+
+    n = duration / dt + 1
+    check_memory(16.0 * n, f"a ground motion of {duration:g} s at {dt:g} s ({n:.3g} samples)",
+                 "use a shorter duration or a coarser step")
     rng = np.random.default_rng(seed)
     t = np.arange(0, duration + 0.5 * dt, dt)
     w = np.linspace(0.1, 60.0, n_components)
@@ -130,9 +142,13 @@ def kanai_tajimi(*, duration: float = 20.0, dt: float = 0.01, pga: float = 3.0,
         (omega_g**2 - w**2) ** 2 + 4 * zeta_g**2 * omega_g**2 * w**2)
     amp = np.sqrt(2 * S * dw)
     ph = rng.uniform(0, 2 * np.pi, n_components)
-    a = (amp[None, :] * np.cos(np.outer(t, w) + ph[None, :])).sum(axis=1)
+    a = np.empty_like(t)
+    rows = max(1, (1 << 22) // n_components)  # (bounded memory: blocks of 4M terms)
+    for i in range(0, t.size, rows):
+        a[i:i + rows] = (amp[None, :] * np.cos(np.outer(t[i:i + rows], w) + ph[None, :])
+                         ).sum(axis=1)
     d0 = decay_start if decay_start is not None else 0.6 * duration
-    env = np.where(t < rise, (t / rise) ** 2, 1.0) * np.where(t > d0, np.exp(-0.5 * (t - d0)), 1.0)
+    env = np.where(t < rise, (t / rise) ** 2, 1.0) * np.exp(-0.5 * np.maximum(t - d0, 0.0))
     a = a * env
     a *= pga / np.max(np.abs(a))
     return GroundMotion(t, a, f"Kanai-Tajimi (seed {seed})")
@@ -182,6 +198,9 @@ class ShearFrame:
         k = tuple(float(v) for v in self.stiffnesses)
         if len(m) == 0 or len(m) != len(k):
             raise InerterValueError("`masses` and `stiffnesses` must be non-empty and equally long.")
+        if len(m) > MAX_STOREYS:
+            raise InerterValueError(f"a frame of {len(m)} storeys: at most {MAX_STOREYS} (the "
+                                    "engine's matrices are dense).")
         if any(not (v > 0 and math.isfinite(v)) for v in m + k):
             raise InerterValueError("floor masses and storey stiffnesses must be positive.")
         object.__setattr__(self, "masses", m)
@@ -352,6 +371,16 @@ def mr_substeps(frame: ShearFrame, motion: GroundMotion, dt: float, *, courant: 
                     max(frame.mr_command, 2.25))
     rate = el.max_rate(velocity_factor * float(np.max(np.abs(vg))))
     return max(1, int(math.ceil(rate * dt / courant)))
+
+
+def check_frame_work(frame: ShearFrame, duration: float, dt: float = 1e-3) -> None:
+    """Refuse, before a ground motion is made or read, a run of ``frame`` whose time
+    series would not fit in memory (:func:`inerter._limits.check_trace`)."""
+    from ._limits import check_trace
+    from .engine.compile import compile_network
+
+    probe = GroundMotion(np.linspace(0.0, 1.0, 4), np.zeros(4), "probe")
+    check_trace(duration / dt, dt, duration, compile_network(frame_network(frame, probe)))
 
 
 def run_frame(frame: ShearFrame, motion: GroundMotion, *, duration: float | None = None,

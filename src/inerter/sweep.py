@@ -25,7 +25,7 @@ import numpy as np
 
 from ._errors import InerterValueError
 from .device import PROTOTYPE
-from .io import atomic_path, write_csv
+from .io import after_commit, atomic_path, write_csv
 
 __all__ = ["PARAMETERS", "RESULTS", "SweepSpec", "parse_range", "samples", "run_chunk",
            "run_sweep", "load_config"]
@@ -98,8 +98,11 @@ class SweepSpec:
             raise InerterValueError(f"`samples` must be a positive integer, got {self.samples!r}.")
         if self.design not in DESIGNS:
             raise InerterValueError(f"`design` must be one of {DESIGNS}, got {self.design!r}.")
-        if not self.duration > 0:
-            raise InerterValueError(f"`duration` must be positive, got {self.duration!r}.")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise InerterValueError(f"`duration` must be finite and positive, got "
+                                    f"{self.duration!r}.")
+        if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
+            raise InerterValueError(f"`seed` must be an integer >= 0, got {self.seed!r}.")
         if not (isinstance(self.chunk_size, (int, np.integer)) and self.chunk_size > 0):
             raise InerterValueError(f"`chunk_size` must be a positive integer, got {self.chunk_size!r}.")
         fixed = {k: parse_range(k, v) for k, v in self.ranges.items()}
@@ -271,8 +274,21 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
     out = Path(output)
     if out.suffix.lower() not in (".csv", ".nc"):
         raise InerterValueError(f"output {str(out)!r} must end in .csv or .nc.")
+    from ._limits import check_memory, check_steps
+
+    per_run = spec.duration / spec.dt
+    check_steps(per_run * (spec.chunk_size if scheduler else spec.samples),
+                f"a sweep of {spec.samples} runs of {spec.duration:g} s" if not scheduler else
+                f"a chunk of {spec.chunk_size} runs of {spec.duration:g} s",
+                "fewer samples or a shorter duration" + ("" if scheduler else
+                                                         ", or a Dask cluster (--scheduler)"))
+
+    # the assembled table: every sample's parameters and results, about three copies
+    check_memory(3.0 * 8.0 * spec.samples * (len(RESULTS) + len(PARAMETERS) + 1),
+                 f"a sweep of {spec.samples} samples",
+                 "split it into several sweeps (each its own --output), or run the chunks "
+                 "on a Dask cluster and keep the parts")
     parts = out.with_name(out.name + ".parts")
-    parts.mkdir(parents=True, exist_ok=True)
     meta = parts / "spec.json"
     fp = spec.fingerprint()
     if meta.exists():
@@ -280,22 +296,9 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
         if old != fp:
             raise InerterValueError(f"{parts} holds chunks of a different sweep; remove it or "
                                     "use another output name.")
-    else:
-        with atomic_path(meta) as tmp:
-            tmp.write_text(json.dumps({"fingerprint": fp, "spec": asdict(spec)}, default=list))
-    chunks = _chunks(spec)
-    todo = [c for c in chunks if not (parts / f"chunk_{c[0]:09d}.npz").exists()]
-    done = len(chunks) - len(todo)
-    if progress:
-        progress(done, len(chunks))
-
-    def save(c, res):
-        with atomic_path(parts / f"chunk_{c[0]:09d}.npz", suffix=".npz") as tmp:
-            np.savez(tmp, **res)
-
-    t0 = time.perf_counter()
-    if scheduler:
-        try:
+    client = None
+    if scheduler:  # (reached before anything is written: a sweep that cannot start
+        try:       # leaves no .parts/ behind)
             from distributed import Client, as_completed
         except ImportError:  # pragma: no cover
             raise InerterValueError("a --scheduler needs dask.distributed (pip install 'dask[distributed]').") from None
@@ -303,6 +306,22 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
             client = Client(scheduler, timeout="5s")
         except (OSError, TimeoutError) as exc:
             raise InerterValueError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}.") from None
+    if not meta.exists():
+        parts.mkdir(parents=True, exist_ok=True)
+        with atomic_path(meta, defer=False) as tmp:
+            tmp.write_text(json.dumps({"fingerprint": fp, "spec": asdict(spec)}, default=list))
+    chunks = _chunks(spec)
+    todo = [c for c in chunks if not (parts / f"chunk_{c[0]:09d}.npz").exists()]
+    done = len(chunks) - len(todo)
+    if progress:
+        progress(done, len(chunks))
+
+    def save(c, res):  # (each chunk lands at once, transaction or not: it is the resume)
+        with atomic_path(parts / f"chunk_{c[0]:09d}.npz", suffix=".npz", defer=False) as tmp:
+            np.savez(tmp, **res)
+
+    t0 = time.perf_counter()
+    if client is not None:
         try:
             info = client.scheduler_info().get("workers", {})
             per = min((w.get("nthreads", 1) for w in info.values()), default=1)
@@ -336,9 +355,12 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
         write_csv(df, out, float_format="%.10g")
     else:
         _write_netcdf(df, spec, out)
-    for f in parts.iterdir():
-        f.unlink()
-    parts.rmdir()
+    def drop_parts():  # once the result is in place
+        for f in parts.iterdir():
+            f.unlink()
+        parts.rmdir()
+
+    after_commit(drop_parts)
     df.attrs["wall_time_s"] = wall
     return df
 
@@ -368,8 +390,8 @@ def load_config(path) -> dict:
         data = tomllib.loads(p.read_text())
     except FileNotFoundError:
         raise InerterValueError(f"{p}: no such file.") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InerterValueError(f"{p}: not valid TOML ({exc}).") from None
+    except (OSError, ValueError) as exc:  # (TOML and UTF-8 errors are ValueErrors)
+        raise InerterValueError(f"{p}: not valid TOML ({' '.join(str(exc).split())}).") from None
     if set(data) != {"sweep"}:
         extra = sorted(set(data) - {"sweep"})
         raise InerterValueError(f"{p}: expected one [sweep] table" + (f", found {extra}" if extra else "") + ".")

@@ -464,6 +464,9 @@ class TrackSetup:
             raise InerterValueError("`supply_voltage` must be finite and > 0 (or None: the "
                                     f"coil's bare lag), got {self.supply_voltage!r}.")
         _pos("amplitude", self.amplitude, allow_zero=False)
+        if self.amplitude < 1e-6:
+            raise InerterValueError(f"`amplitude` must be at least 1 µm, got {self.amplitude!r} m "
+                                    "(below it F/Δa is friction over nothing).")
         _pos("frequency", self.frequency, allow_zero=False)
         _pos("f_max", self.f_max)
         _pos("compensator_max", self.compensator_max)

@@ -146,6 +146,12 @@ def sample_segments(controller, h: float, n_steps: int) -> list[tuple[int, int]]
     if not isinstance(period, (int, float)) or not period > 0:
         raise InerterValueError(f"controller `sample_period` must be positive, got {period!r}.")
     m = period / h
+    if m >= n_steps:  # (one sample, at the start: the hold lasts the whole run)
+        return [(0, n_steps)]
+    if not m >= 1.0 - 1e-6:
+        raise InerterValueError(
+            f"controller `sample_period` ({period:g} s) is shorter than the internal step "
+            f"({h:g} s): use a lower sample rate or a finer step.")
     if abs(m - round(m)) > 1e-6 * max(1.0, m):
         raise InerterValueError(
             f"controller `sample_period` ({period}) must be a multiple of the internal step "

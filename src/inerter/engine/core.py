@@ -15,6 +15,7 @@ import numpy as np
 
 from .._errors import InerterValueError, SimulationError
 from ..network import GROUND, Network
+from .._limits import check_nyquist, check_steps, check_trace
 from ._layout import Trace, empty_trace
 from .compile import CompiledSystem
 from .control import Controller, Measurement, apply_command, sample_segments
@@ -49,12 +50,17 @@ def _grid(duration, dt, substeps, t0):
     if not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise InerterValueError(f"`substeps` must be an integer >= 1, got {substeps!r}.")
     n_out = duration / dt
-    if abs(n_out - round(n_out)) > 1e-6 * max(1.0, n_out):
-        raise InerterValueError(
-            f"`duration` ({duration}) must be a whole number of output steps `dt` ({dt})."
-        )
-    n_out = int(round(n_out))
-    return n_out, float(dt) / substeps
+    if not n_out < 2**53:
+        raise InerterValueError(f"`duration` ({duration}) is {n_out:.3g} output steps `dt` "
+                                f"({dt}): too many to count.")
+    if round(n_out) >= 1 and abs(n_out - round(n_out)) <= 1e-6 * n_out:
+        n_out = int(round(n_out))
+        return n_out, float(dt) / substeps, float(dt)
+    # not a whole number of steps: the next whole number, each a little shorter, so that
+    # the run ends on `duration` with a sample there
+    n_out = int(math.ceil(n_out))
+    step = float(duration) / n_out
+    return n_out, step / substeps, step
 
 
 def _solver(solver, method, sys) -> Solver:
@@ -87,7 +93,9 @@ def simulate(
     system : Network or CompiledSystem
         What to simulate.
     duration : float
-        Length of the run [s]; a whole number of output steps.
+        Length of the run [s].  When it is not a whole number of output steps, the steps
+        are the next whole number of them, each a little shorter than ``dt``, so that the
+        last sample is at ``t0 + duration``.
     dt : float
         Output step [s] (default 1 ms).  Outputs are on the grid ``t0 + k·dt``.
     substeps : int
@@ -128,7 +136,11 @@ def simulate(
     0.01
     """
     sys = as_system(system)
-    n_out, h = _grid(duration, dt, substeps, t0)
+    n_out, h, dt = _grid(duration, dt, substeps, t0)
+    check_nyquist(sys.network, dt)
+    check_trace(n_out, dt, duration, sys)
+    check_steps(float(n_out) * substeps, f"{duration:g} s at {dt / substeps:g} s",
+                "a shorter duration or a coarser step")
     step = _solver(solver, method, sys).stepper(sys, h)
     packed = pack(sys)
     y = initial_state(sys, x0, v0, t0)
@@ -189,8 +201,36 @@ def simulate(
     t = t0 + dt * np.arange(n_out + 1)
     res = finish(sys, t, out, BOUNDS, UHIST, counters, wall, log)
     if raise_on_failure and res.status.failed:
-        raise SimulationError(f"simulation failed at t <= {t[-1]:g} s: {res.message}.")
+        raise SimulationError(f"simulation failed at t <= {t[-1]:g} s: {res.message}"
+                              f"{_input_hint(sys) if res.status == Status.NONFINITE else ''}.")
     return res
+
+
+def _input_hint(sys) -> str:
+    """The network's most extreme inputs, named (a value beyond 1e12 or below 1e-12 in SI
+    units: a mass, an element's parameter or an excitation's amplitude): what to look at
+    when a run overflowed."""
+    from ..excitation import Constant, Sine
+
+    found = []
+    for node in sys.network.nodes.values():
+        found.append((node.mass, f"node {node.name!r} has a mass of {node.mass:g} kg"))
+    for el in sys.network.elements.values():
+        for v in getattr(el, "params", ()):
+            if isinstance(v, (int, float)):
+                found.append((float(v), f"element {el.name!r} has a parameter {float(v):g}"))
+    for kind, table, unit in (("node", sys.network.prescribed, "m"),
+                              ("force", sys.network.forces, "N")):
+        for name, sig in table.items():
+            size = sig.amplitude if isinstance(sig, Sine) else (
+                sig.value if isinstance(sig, Constant) else None)
+            if size is not None:
+                found.append((size, f"{kind} {name!r} is driven with amplitude {size:g} {unit}"))
+    extreme = [(abs(v), text) for v, text in found
+               if abs(v) > 1e12 or 0 < abs(v) < 1e-12 or not math.isfinite(v)]
+    if not extreme:
+        return "; no input is extreme, so the network itself may be unstable"
+    return f" ({max(extreme)[1]}: far outside any physical range)"
 
 
 def simulate_batch(
@@ -214,7 +254,10 @@ def simulate_batch(
         raise InerterValueError("`simulate_batch` takes a sequence of networks (one per run).")
     packed = pack(list(systems))
     ref = packed.ref
-    n_out, h = _grid(duration, dt, substeps, t0)
+    n_out, h, dt = _grid(duration, dt, substeps, t0)
+    for s in packed.systems:
+        check_nyquist(s.network, dt)
+    check_trace(n_out, dt, duration, ref, packed.n_runs)
     solver_ = _solver(solver, method, ref)
     nb, nf, ng = packed.n_runs, ref.n_free, ref.n_groups
     y2, mode2 = packed.initial(t0)
@@ -293,9 +336,14 @@ def steady_cycle(
     from ._exact import layout as _ex
     from ._exact.lanes import sweep_batch
 
-    n_out, h = _grid(duration, dt, 1, t0)
+    n_out, h, dt = _grid(duration, dt, 1, t0)
     packed = pack(system, vary)
     ref = packed.ref
+    check_steps(float(n_out) * packed.n_runs, f"{packed.n_runs} runs of {duration:g} s at "
+                f"{dt:g} s", "fewer runs, a shorter duration or a coarser step, or a sweep "
+                "on a Dask cluster")
+    for s in (packed.systems if packed.per_system else [ref]):
+        check_nyquist(s.network, dt, None if packed.per_system else vary)
     Exact().check(ref)
     if packed.per_system:
         packed.check_same_sines()

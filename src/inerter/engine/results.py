@@ -2,7 +2,6 @@
 (steady-state measures of many runs) and the per-run :class:`Status`."""
 from __future__ import annotations
 
-import contextlib
 import enum
 from dataclasses import dataclass, field, fields
 
@@ -40,8 +39,14 @@ STATUS_MESSAGES = {
     Status.ZENO: f"more than {_k.MAX_EVENTS_PER_STEP} events in one step (Zeno behaviour?)",
     Status.LCP: "no exactly consistent stick/slip assignment at an event (redundant friction "
     "elements?); the least violating one was used",
-    Status.NONFINITE: "the state became NaN or infinite (unstable network or step too large)",
+    Status.NONFINITE: "the state became NaN, infinite or beyond 1e100 (unstable network, step "
+    "too large, or an input far out of range)",
 }
+
+
+#: a result beyond this magnitude (SI units) is an overflow, not a number: no physical
+#: quantity of a mechanical network comes near it, and its square is within a float's range
+OVERFLOW = 1e100
 
 
 def _status(code) -> Status | int:
@@ -195,14 +200,6 @@ def _driven_kinematics(sys: CompiledSystem, t):
     return tuple(np.column_stack([o[i] for o in out]) for i in range(3))
 
 
-def _quiet(status):
-    """No floating-point warnings for a diverged run (its status says so, and its values
-    are not to be used); for a good run, numpy's settings as they are."""
-    if status == Status.OK:
-        return contextlib.nullcontext()
-    return np.errstate(over="ignore", invalid="ignore")
-
-
 def _element_forces(sys, forces, x, v, a, PHI, UHIST, HF, rel):
     """Every element's tension [N] into ``forces``."""
     for el in sys.network.elements.values():
@@ -247,7 +244,7 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
 
     status = _status(counters[2])
     forces = {}
-    with _quiet(status):
+    with np.errstate(over="ignore", invalid="ignore"):  # (overflow is checked below)
         _element_forces(sys, forces, x, v, a, PHI, UHIST, trace.hforce, rel)
         stored = 0.5 * _quadratic(v, sys.M) + 0.5 * _quadratic(x, sys.K)
         stored = stored - stored[0]
@@ -262,6 +259,10 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
         if sys.n_hysteretic:  # (the channel exists only with state elements)
             energy["hysteretic_J"] = EN[:, 4].copy()
             energy["balance_J"] = energy["balance_J"] - EN[:, 4]
+    if status == Status.OK and not all(
+            np.all(np.abs(arr) < OVERFLOW) for arr in (x, v, a, *forces.values(),
+                                                        *energy.values())):
+        status = Status.NONFINITE  # (an overflow past the kernel: the forces or energies)
     return SimulationResult(
         time=t, coords=sys.coords, x=x, v=v, a=a, forces=forces, friction=sys.friction,
         modes=MODES.astype(np.int8), bounds=BOUNDS, energy=energy,
