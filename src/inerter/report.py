@@ -116,6 +116,13 @@ def _verdict(ok) -> str:
     return "reproduced" if ok else "NOT reproduced"
 
 
+def _claims_table(claims, numbers: str = "reproduced numbers") -> list:
+    """The lines of a verdict table: one row per ``(statement, numbers, verdict)``, the
+    verdict a string or a bool (:func:`_verdict`)."""
+    return (["", f"| statement | {numbers} | verdict |", "|---|---|---|"]
+            + [f"| {text} | {nums} | {_verdict(ok)} |" for text, nums, ok in claims])
+
+
 def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
               mr_record=None, mr_columns: str | None = None) -> Path:
     """Write the report (``report.md`` and figures) into the folder ``output``.
@@ -241,10 +248,7 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
             f"{q['peak_ideal_N']:.0f} | {q['peak_nonlinear_N']:.0f} | {q['fluctuation_rms_N']:.0f} | "
             f"{q['fluctuation_Hz']:.1f} | {q['events_per_cycle']} |"
         )
-    lines += ["", "## The paper's statements, checked", "",
-              "| statement | reproduced numbers | verdict |", "|---|---|---|"]
-    for text, numbers, ok in claims:
-        lines.append(f"| {text} | {numbers} | {_verdict(ok)} |")
+    lines += ["", "## The paper's statements, checked", *_claims_table(claims)[1:]]
     over = r["4A"]["peak_ideal_N"] > r["4A"]["peak_nonlinear_N"]
     lines += [
         "",
@@ -616,9 +620,7 @@ def _tracking_section(out: Path, device: SAIDevice, progress) -> list:
                       - tab["12"]["mr_absorbed_J"].iloc[-1] - tab["12"]["friction_absorbed_J"].iloc[-1])
               < 0.05 * tab["12"]["compensator_net_supplied_J"].iloc[-1])),
     ]
-    lines += ["", "| statement | reproduced numbers | verdict |", "|---|---|---|"]
-    for text, numbers, ok in claims:
-        lines.append(f"| {text} | {numbers} | {_verdict(ok)} |")
+    lines += _claims_table(claims)
     lines += [
         "",
         "Why the nonlinear model falls a few percent short of b* even with the compensator: "
@@ -879,9 +881,7 @@ def _isolation_section(out: Path, device: SAIDevice, progress) -> list:
          f"{lin[device.inertance]:.3f} m/s² (compensated {amp['SAI + compensator']:.3f})",
          abs(lin[0.0] - conv) < 1e-3 * conv),
     ]
-    lines += ["", "| statement | reproduced numbers | verdict |", "|---|---|---|"]
-    for text, numbers, ok in claims:
-        lines.append(f"| {text} | {numbers} | {_verdict(ok)} |")
+    lines += _claims_table(claims)
     lines += ["", "The headline across what the paper leaves open (conventional / SAI, last two "
               "cycles; peak of a waveform with stick–slip jumps, RMS as a sine amplitude, and "
               "the fundamental):", "",
@@ -997,9 +997,7 @@ def _frequency_section(out: Path, device: SAIDevice, progress) -> list:
                      + " | ".join(f"{env['rms'][k, j]:.3f}" for j in pick.values())
                      + f" | {env['envelope'][k]:.3f} | {env['envelope_current_A'][k]:g} | "
                      f"{env['peak'][k, best[k]]:.3f} |")
-    lines += ["", "| statement | numbers | verdict |", "|---|---|---|"]
-    for text, numbers, verdict in claims:
-        lines.append(f"| {text} | {numbers} | {verdict} |")
+    lines += _claims_table(claims, "numbers")
     lines += [
         "",
         "Above the resonance the inerter couples the payload to the base (its linear "
