@@ -25,7 +25,9 @@ Rows:
   and restarts for the rig);
 * the MR-damper models (``bench_mrmodels.py``): one Spencer evaluation and a whole fit,
   compiled, against the same model in ``solve_ivp``;
-* compile time of the first call, with an empty numba cache and with it filled.
+* compile time of the first call, with an empty numba cache and with it filled, and the
+  cold start a new user meets (``bench_startup.py``: import, first simulate, first
+  steady_cycle, first and second ``inerter reproduce``, every compilation listed).
 
 The machine is noisy: quote the ratios, not the seconds.
 """
@@ -316,6 +318,12 @@ def main(argv=None):
     mod.main()
     if not args.no_compile:
         bench_compile()
+        print("Cold start (bench_startup.py): fresh processes, each with an empty numba cache")
+        spec = importlib.util.spec_from_file_location(
+            "bench_startup", Path(__file__).resolve().parent / "bench_startup.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        mod.main(["--quick"] if args.quick else [])
 
 
 if __name__ == "__main__":
