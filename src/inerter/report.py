@@ -135,13 +135,25 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .plotting import rig_loops
+    from .engine.warmup import compile_in_background, finish_background
 
     out = Path(output)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
+    # a first run: the Runge-Kutta kernel (real-device effects, the MR frame) compiles on
+    # the other core while this process compiles the exact one for the rig figures
+    background = compile_in_background(["rk"])
+    try:
+        return _reproduce(out, device, progress, mr_record, mr_columns, t_start)
+    finally:
+        finish_background(background)
+
+
+def _reproduce(out, device, progress, mr_record, mr_columns, t_start) -> Path:
+    import matplotlib.pyplot as plt
+
+    from .plotting import rig_loops
+
     rows = {}
     runs = {}
     for case in RIG_CASES:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["JIT_ENABLED", "borrow", "cache_is_warm", "njit", "prange"]
+__all__ = ["JIT_ENABLED", "KERNELS", "borrow", "cache_is_warm", "njit", "prange"]
 
 JIT_ENABLED = os.environ.get("INERTER_NO_JIT", "0") in ("", "0") and os.environ.get(
     "NUMBA_DISABLE_JIT", "0"
@@ -66,25 +66,34 @@ else:  # pragma: no cover - exercised in a subprocess test
         return wrap
 
 
-def cache_is_warm(module: str = "run") -> bool:
-    """Whether numba's cache holds the engine's compiled single-run exact kernel
-    (``_exact/<module>.py``): where it does not, the first run compiles it (a minute or
-    two on a small machine).  True without the JIT."""
+#: the engine's kernels by name: (package folder, module whose cache marks it compiled)
+KERNELS = {"exact": ("_exact", "run"), "rk": ("_rk", "step"), "lanes": ("_exact", "lanes")}
+
+
+def cache_is_warm(kernel: str = "exact") -> bool:
+    """Whether numba's cache holds the engine's compiled ``kernel`` (:data:`KERNELS`:
+    the single-run exact kernel, the Runge-Kutta one, the batched lanes): where it does
+    not, its first run compiles it (up to a minute on a small machine).  True without
+    the JIT."""
     if not JIT_ENABLED:
         return True
     from pathlib import Path
 
-    here = Path(__file__).resolve().parent / "_exact"
+    folder, module = KERNELS[kernel]
+    here = Path(__file__).resolve().parent / folder
     places = [here / "__pycache__"]
     env = os.environ.get("NUMBA_CACHE_DIR")
     if env:
         places = [Path(env)]
     places.append(Path.home() / ".cache" / "numba")
-    pattern = f"{module}.*.nbi"
-    for place in places:
+    for k, place in enumerate(places):
+        # beside the source: __pycache__/<module>.*.nbi; in a cache folder numba names
+        # each source folder <folder>_<hash>/
+        pattern = f"{module}.*.nbi" if k == 0 and not env else f"{folder}_*/{module}.*.nbi"
         try:
             if place.is_dir() and next(place.rglob(pattern), None) is not None:
                 return True
         except OSError:  # pragma: no cover - an unreadable cache is a cold one
             continue
     return False
+

@@ -1,0 +1,65 @@
+"""Compiling the engine's kernels ahead of need: a first run spread over the cores.
+
+numba compiles a kernel the first time it runs and caches it (``cache=True``).  A command
+that will need several kernels (``inerter reproduce``: the exact one, then the
+Runge-Kutta one) can start compiling the later ones in another process while it compiles
+the first itself; the other process writes numba's shared cache, and this one loads
+from it when it gets there.
+"""
+from __future__ import annotations
+
+from ._jit import JIT_ENABLED, cache_is_warm
+
+__all__ = ["compile_in_background", "finish_background", "warm_up"]
+
+
+def warm_up(kernels=("rk",)) -> None:
+    """Compile (or load) each of ``kernels`` by running a tiny network through it."""
+    from ..network import Network
+    from .core import simulate
+
+    net = Network()
+    net.add_node("m", mass=1.0)
+    net.add_spring("k", "m", "ground", 100.0)
+    net.add_friction("f", "m", "ground", 0.1)
+    for kernel in kernels:
+        if kernel == "exact":
+            simulate(net, duration=0.01, x0={"m": 0.01}, solver="exact")
+        elif kernel == "rk":
+            simulate(net, duration=0.01, x0={"m": 0.01}, solver="dop853")
+        elif kernel == "lanes":
+            from .core import steady_cycle
+
+            steady_cycle(net, duration=0.02, window=0.01, force_at="m", reference="m")
+
+
+def compile_in_background(kernels=("rk",)):
+    """Start compiling those of ``kernels`` that numba's cache lacks in another process
+    (it writes the shared cache), so that this process, busy compiling another kernel,
+    finds them ready later: a first run spread over two cores.  Returns the process (or
+    None when there is nothing to do); :func:`finish_background` ends it."""
+    todo = [k for k in kernels if not cache_is_warm(k)]
+    if not todo or not JIT_ENABLED:
+        return None
+    import subprocess
+    import sys
+
+    code = f"from inerter.engine.warmup import warm_up; warm_up({todo!r})"
+    try:
+        return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    except OSError:  # pragma: no cover - no second process: compile in this one
+        return None
+
+
+def finish_background(proc, timeout: float = 120.0) -> None:
+    """Wait for a :func:`compile_in_background` process (killed past ``timeout`` s)."""
+    if proc is None:
+        return
+    import subprocess
+
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:  # pragma: no cover
+        proc.kill()
+        proc.wait()

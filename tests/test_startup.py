@@ -1,0 +1,33 @@
+"""The cold start's machinery (issue 21): knowing whether a kernel is compiled, and
+compiling a later one in another process."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+
+def test_a_fresh_cache_is_cold_and_a_background_compile_fills_it(tmp_path):
+    code = (
+        "from inerter.engine._jit import cache_is_warm\n"
+        "from inerter.engine.warmup import compile_in_background, finish_background\n"
+        "print(cache_is_warm('rk'), cache_is_warm('exact'))\n"
+        "p = compile_in_background(['rk'])\n"
+        "finish_background(p, timeout=600)\n"
+        "print(p is not None, p.returncode, cache_is_warm('rk'), cache_is_warm('exact'))\n"
+        "print(compile_in_background(['rk']) is None)\n"
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       timeout=900)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.split("\n")
+    assert lines[0] == "False False"  # nothing compiled yet
+    assert lines[1] == "True 0 True False"  # the other process compiled the RK kernel only
+    assert lines[2] == "True"  # nothing left to do
+
+
+def test_warm_up_runs_every_kernel():
+    from inerter.engine.warmup import warm_up
+
+    warm_up(["exact", "rk", "lanes"])
