@@ -22,6 +22,7 @@ __all__ = ["available_memory", "memory_limit", "check_memory", "check_steps", "c
 
 #: fraction of the free memory one command's results may take
 MEMORY_FRACTION = 0.5
+_SMALL = 1 << 26  # 64 MiB: allowed without reading the machine's free memory
 
 
 def available_memory() -> int:
@@ -68,6 +69,8 @@ def gib(n_bytes: float) -> str:
 def check_memory(n_bytes: float, what: str, remedy: str) -> None:
     """Refuse ``what`` when its estimated ``n_bytes`` exceed :func:`memory_limit`; the
     message gives the estimate, the limit and ``remedy`` (how to go further)."""
+    if n_bytes < _SMALL and not os.environ.get("INERTER_MEMORY_LIMIT_GB"):
+        return  # (what any machine has: no need to ask it)
     limit = memory_limit()
     if not n_bytes <= limit:
         raise InerterValueError(f"{what} would take about {gib(n_bytes)} of memory, more than "

@@ -482,7 +482,7 @@ def isolate(mass, stiffness, damping, amplitude, frequency, device, inertance, f
         fig, _ = isolator_figure({f"{device}": res})
         save_figure(fig, plot, dpi=100)
     click.echo(f"wrote {output}: steady payload acceleration amplitude "
-               f"{res.steady_amplitude():.3f} m/s^2 ({res.result.n_events} stick/slip events)")
+               f"{res.steady_amplitude():.4g} m/s^2 ({res.result.n_events} stick/slip events)")
 
 
 def _check_current(current):

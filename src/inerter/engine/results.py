@@ -259,10 +259,12 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
         if sys.n_hysteretic:  # (the channel exists only with state elements)
             energy["hysteretic_J"] = EN[:, 4].copy()
             energy["balance_J"] = energy["balance_J"] - EN[:, 4]
-    if status == Status.OK and not all(
-            np.all(np.abs(arr) < OVERFLOW) for arr in (x, v, a, *forces.values(),
-                                                        *energy.values())):
-        status = Status.NONFINITE  # (an overflow past the kernel: the forces or energies)
+    # an overflow past the kernel (which stops on a non-finite state): a motion beyond
+    # OVERFLOW.  Below it the forces (parameters x motion) and energies (their squares)
+    # stay finite, so the motion alone is checked (NaN fails the comparison too)
+    if status == Status.OK and x.size and not all(
+            -OVERFLOW < arr.min() and arr.max() < OVERFLOW for arr in (x, v, a)):
+        status = Status.NONFINITE
     return SimulationResult(
         time=t, coords=sys.coords, x=x, v=v, a=a, forces=forces, friction=sys.friction,
         modes=MODES.astype(np.int8), bounds=BOUNDS, energy=energy,
