@@ -17,8 +17,12 @@ import numpy as np
 
 from ._errors import InerterValueError
 
-__all__ = ["available_memory", "memory_limit", "check_memory", "check_steps", "check_nyquist",
-           "gib"]
+__all__ = ["OVERFLOW", "available_memory", "check_memory", "check_nyquist", "check_series",
+           "check_steps", "gib", "memory_limit"]
+
+#: a result beyond this magnitude (SI units) is an overflow, not a number: no physical
+#: quantity of a mechanical network comes near it, and its square is within a float's range
+OVERFLOW = 1e100
 
 #: fraction of the free memory one command's results may take
 MEMORY_FRACTION = 0.5
@@ -76,6 +80,14 @@ def check_memory(n_bytes: float, what: str, remedy: str) -> None:
         raise InerterValueError(f"{what} would take about {gib(n_bytes)} of memory, more than "
                                 f"the {gib(limit)} allowed here (half the free memory, or "
                                 f"INERTER_MEMORY_LIMIT_GB): {remedy}.")
+
+
+def check_series(duration: float, dt: float, what: str) -> None:
+    """:func:`check_memory` for a signal of ``duration`` [s] sampled every ``dt`` [s] (its
+    time and values, 16 bytes a sample)."""
+    n = duration / dt + 1
+    check_memory(16.0 * n, f"{what} of {duration:g} s at {dt:g} s ({n:.3g} samples)",
+                 "use a shorter duration or a coarser step")
 
 
 #: the most integration steps one call may take unless INERTER_MAX_STEPS says otherwise

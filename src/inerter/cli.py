@@ -6,6 +6,7 @@ atomically).
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 from pathlib import Path
@@ -63,8 +64,6 @@ class _Command(click.Command):
             if not cache_is_warm():
                 click.echo("inerter: compiling the simulation engine once (a minute or two on "
                            "a small machine); later runs start at once.", err=True)
-        import contextlib
-
         # a result written to standard output keeps it clean: the status line goes to stderr
         to_stdout = any(str(v) == "-" for v in outputs.values())
         quiet = contextlib.redirect_stdout(sys.stderr) if to_stdout else contextlib.nullcontext()
@@ -345,10 +344,11 @@ def track(target, amplitude, frequency, friction, inertance, compensator, model,
     from .io import save_figure, write_csv
     from .systems import SAIModel, TrackSetup, run_track
 
-    if compensator_power_max is not None and compensator != "active":
-        raise click.UsageError("--compensator-power-max is the rating of --compensator active.")
-    if supply_voltage is not None and not current_drive:
-        raise click.UsageError("--supply-voltage is the driver of --current-drive.")
+    if compensator != "active":
+        _no_effect("without --compensator active (it is its power rating)",
+                   "compensator_power_max")
+    if not current_drive:
+        _no_effect("without --current-drive (it is the coil driver's supply)", "supply_voltage")
     tgt = Target.parse(target, duration)
     sai = SAIModel(inertance=inertance if inertance is not None else PROTOTYPE.inertance,
                    friction=friction, mr_force=0.0, screw_stiffness=PROTOTYPE.screw_stiffness,
@@ -708,8 +708,6 @@ def structure(storeys, mass, stiffness, damping_ratio, device, storey, inertance
                              read_ground_motion, run_frame)
     from .systems import SAIModel
 
-    if storeys < 1:
-        raise click.BadParameter(f"must be >= 1, got {storeys}.", param_hint="'--storeys'")
     if device != "mr" and (mr_fit or mr_voltage or controller != "passive"):
         raise click.UsageError("--mr-fit, --mr-voltage and --controller are for --device mr.")
     if record is None:  # (before minutes of synthesis: will its run fit in memory?)

@@ -70,9 +70,13 @@ def gap_inductance(turns: float, gap_path_length: float, flywheel_radius: float,
     return 4e-7 * math.pi * relative_permeability * turns**2 * area / gap_path_length
 
 
+#: The prototype's geometry [m], kg/m^3: the defaults of :class:`SAIDevice`, here once so
+#: that the coil's inductance and the extra inertia are derived from the same values
+_R1, _R2, _LD, _RHO, _LEAD = 0.045, 0.046, 0.030, 7850.0, 0.010
+
 PROTOTYPE_COIL = Coil(
     turns=400, resistance=4.0, gap_path_length=2 * 0.001, max_current=1.0,
-    inductance=gap_inductance(400, 2 * 0.001, 0.045, 0.046, 0.030),
+    inductance=gap_inductance(400, 2 * 0.001, _R1, _R2, _LD),
 )
 """The prototype's coil: ``H(1 A) = 400 * 1 / 0.002 = 2e5 A/m``; its inductance is its
 magnetic circuit's (:func:`gap_inductance`, 2.16 H with the fluid's μ_r = 5), so
@@ -89,8 +93,8 @@ def _disc_inertia(radius: float, length: float, density: float) -> float:
 
 #: Rotating inertia of nut, sleeve and bearing rings that makes b exactly 600 kg
 #: for the default flywheel (about 2.9e-6 kg m^2, 0.19 % of J).
-_PROTOTYPE_EXTRA_INERTIA = _TARGET_INERTANCE / (2.0 * math.pi / 0.010) ** 2 - _disc_inertia(
-    0.045, 0.030, 7850.0
+_PROTOTYPE_EXTRA_INERTIA = _TARGET_INERTANCE / (2.0 * math.pi / _LEAD) ** 2 - _disc_inertia(
+    _R1, _LD, _RHO
 )
 
 
@@ -182,12 +186,12 @@ class SAIDevice:
     inerter._errors.InerterValueError: `housing_radius` must exceed `flywheel_radius` (0.045), got 0.044.
     """
 
-    flywheel_radius: float = 0.045
-    housing_radius: float = 0.046
-    flywheel_length: float = 0.030
-    flywheel_density: float = 7850.0
+    flywheel_radius: float = _R1
+    housing_radius: float = _R2
+    flywheel_length: float = _LD
+    flywheel_density: float = _RHO
     extra_inertia: float = _PROTOTYPE_EXTRA_INERTIA
-    lead: float = 0.010
+    lead: float = _LEAD
     effective_area_ratio: float = 0.8
     leakage_coefficient: float = 0.9
     friction: float = 310.0

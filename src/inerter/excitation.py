@@ -88,9 +88,11 @@ class Sine(Signal):
             raise InerterValueError(f"`amplitude` must be positive, got {self.amplitude!r}.")
         if self.frequency <= 0:
             raise InerterValueError(f"`frequency` must be positive, got {self.frequency!r}.")
+        from ._limits import OVERFLOW
+
         acc = self.amplitude * self.omega * self.omega  # (inf, not an error, if it overflows)
-        if not max(abs(self.offset), self.amplitude, acc) < 1e100:  # (the engine's overflow
-            raise InerterValueError(                                 # line: nothing physical)
+        if not max(abs(self.offset), self.amplitude, acc) < OVERFLOW:  # (nothing physical)
+            raise InerterValueError(
                 f"a sine of amplitude {self.amplitude:g} at {self.frequency:g} Hz has an "
                 f"acceleration amplitude of {acc:g}: far outside any physical range.")
 
@@ -282,7 +284,7 @@ class RoadProfile:
 
     def time_series(self, speed: float, duration: float, dt: float = 1e-3):
         """Times [s] and heights [m] under a wheel at ``speed`` [m/s], every ``dt``."""
-        from ._limits import check_memory
+        from ._limits import check_series
 
         if not (math.isfinite(speed) and speed > 0):
             raise InerterValueError(f"`speed` must be finite and positive, got {speed!r}.")
@@ -291,9 +293,7 @@ class RoadProfile:
                                     f"{duration!r} and {dt!r}.")
         if self.n.size:
             check_road_rate(speed, dt, float(np.max(self.n)))
-        n = duration / dt + 1
-        check_memory(16.0 * n, f"a road of {duration:g} s at {dt:g} s ({n:.3g} samples)",
-                     "use a shorter duration or a coarser step")
+        check_series(duration, dt, "a road")
         t = np.arange(0.0, duration + 0.5 * dt, dt)
         z = self._on_grid(speed * dt, t.size)
         return t, (self.height(speed * t) if z is None else z)

@@ -37,7 +37,7 @@ from scipy import optimize, signal
 from ._errors import InerterValueError
 from .device import PROTOTYPE
 from .excitation import MultiSine, Recorded
-from .io import Record
+from .io import Record, dumps_json
 from .network import GROUND
 from .engine.core import simulate
 from .systems import RigSetup, SAIModel, rig_network
@@ -251,7 +251,7 @@ class FitResult:
         return "\n".join(lines)
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, allow_nan=False, default=_json_default)
+        return dumps_json(self.to_dict(), "the fit", default=_json_default)
 
 
 def _json_default(o):
@@ -566,7 +566,7 @@ class RigIdentification:
         return data
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, allow_nan=False, default=_json_default)
+        return dumps_json(self.to_dict(), "the fit", default=_json_default)
 
     def to_markdown(self) -> str:
         return (f"# Identification\n\nFriction {self.friction_note}.\n\n"
@@ -590,14 +590,14 @@ def fit_problem(fit: FitResult, records) -> str | None:
     """Why a fit must not be reported as a result (None when it may): a residual large
     against the force it explains, a singular or ill-conditioned Jacobian (standard
     errors not finite), or a standard error larger than its value."""
-    for r in records:
-        scale = float(np.sqrt(np.mean((r.force - np.mean(r.force)) ** 2)))
-        share = fit.rms_residual[r.name] / scale if scale > 0 else math.inf
+    scales = {r.name: float(np.std(r.force)) for r in records}  # (RMS about the mean)
+    for name, scale in scales.items():
+        share = fit.rms_residual[name] / scale if scale > 0 else math.inf
         if not share <= POOR_FIT:
-            return (f"{r.name}: the fit leaves {share:.0%} of the force's RMS unexplained "
+            return (f"{name}: the fit leaves {share:.0%} of the force's RMS unexplained "
                     "(more than half): check the columns' units and scales (--columns "
                     "NAME=COLUMN*SCALE) and that force_N is the measured force")
-    scale = max(float(np.sqrt(np.mean((r.force - np.mean(r.force)) ** 2))) for r in records)
+    scale = max(scales.values())
     for name in fit.fitted:
         v, se = fit.values[name], fit.stderr.get(name)
         if se is None:

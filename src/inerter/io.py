@@ -298,17 +298,18 @@ def _nonfinite(obj, where=""):
     return None
 
 
-def dumps_json(obj, what: str = "the result") -> str:
+def dumps_json(obj, what: str = "the result", default=None) -> str:
     """``obj`` as indented JSON; a NaN or infinity anywhere is an error naming its key
     (a number that overflowed or is undefined is never written as a result; a value that
-    can be undefined is written as ``null`` with a note by its producer)."""
+    can be undefined is written as ``null`` with a note by its producer).  ``default``
+    as in :func:`json.dumps` (e.g. numpy scalars to numbers)."""
     import json
 
     hit = _nonfinite(obj)
     if hit:
         raise InerterValueError(f"{what}: {hit[0]} is {hit[1]!r}, not a finite number; "
                                 "check the inputs that produce it.")
-    return json.dumps(obj, indent=2, allow_nan=False)
+    return json.dumps(obj, indent=2, allow_nan=False, default=default)
 
 
 def write_text(text: str, path) -> Path:

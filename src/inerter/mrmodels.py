@@ -463,9 +463,9 @@ class ModelComparison:
                 "fits": {m: f.to_dict() for m, f in self.fits.items()}}
 
     def to_json(self) -> str:
-        import json
+        from .io import dumps_json
 
-        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
+        return dumps_json(self.to_dict(), "the model comparison")
 
     def to_markdown(self) -> str:
         rows = ["| model | parameters fitted | NRMSE train | NRMSE validation | AIC | BIC | "

@@ -911,11 +911,12 @@ FREQUENCY_GRID = (0.3, 10.0, 24)
 ENVELOPE_CURRENTS = 11
 
 
-def frequency_claims(freq, conventional, envelope, zero_amp, linear_sai) -> list:
+def frequency_claims(freq, conventional, envelope, zero_amp, linear_sai, *,
+                     friction: float = PROTOTYPE.friction) -> list:
     """The verdict rows on the paper's conclusion (iii) over frequency: ``(statement,
     numbers, verdict)``.  ``conventional``, ``envelope`` (best fixed current),
-    ``zero_amp`` (the SAI at 0 A with its friction) and ``linear_sai`` (its linear part,
-    no friction) are RMS transmissibilities on ``freq``."""
+    ``zero_amp`` (the SAI at 0 A with its ``friction`` [N]) and ``linear_sai`` (its
+    linear part, no friction) are RMS transmissibilities on ``freq``."""
     from .analysis import helps_bands
 
     f = np.asarray(freq, dtype=float)
@@ -926,23 +927,23 @@ def frequency_claims(freq, conventional, envelope, zero_amp, linear_sai) -> list
         b = helps_bands(f, mask)
         return ", ".join(f"{lo:.2f}–{hi:.2f} Hz" for lo, hi in b) if b else "no frequency"
 
+    def verdict(mask):  # (the claim holds where mask is true)
+        if mask.all():
+            return "reproduced"
+        return f"partly: over {bands(mask)}, not over {bands(~mask)}" if mask.any() else \
+            "NOT reproduced"
+
     helps0, helps_env = zero < conv, env < conv
-    worse = ~helps_env
     above = (f"; above it the SAI transmits more (at {f[-1]:g} Hz: {env[-1]:.2f} against "
-             f"{conv[-1]:.2f})" if worse.any() else "")
+             f"{conv[-1]:.2f})" if not helps_env.all() else "")
     smaller = lin < zero
     return [
         ("(iii) The SAI without compensator isolates better than the conventional system",
          f"at 0 A below it over {bands(helps0)}; with its current chosen per frequency "
-         f"over {bands(helps_env)}{above}",
-         "reproduced" if helps_env.all() else (
-             f"partly: over {bands(helps_env)}, not over {bands(worse)}" if helps_env.any()
-             else "NOT reproduced")),
+         f"over {bands(helps_env)}{above}", verdict(helps_env)),
         ("(iii) The smaller the inherent friction, the better",
-         f"no friction (the linear part) below 0 A's f = 310 N over {bands(smaller)}",
-         "reproduced" if smaller.all() else (
-             f"partly: over {bands(smaller)}, not over {bands(~smaller)}" if smaller.any()
-             else "NOT reproduced")),
+         f"no friction (the linear part) below 0 A's f = {friction:g} N over "
+         f"{bands(smaller)}", verdict(smaller)),
     ]
 
 
@@ -983,7 +984,7 @@ def _frequency_section(out: Path, device: SAIDevice, progress) -> list:
     save_figure(fig, out / "transmissibility.png", dpi=100)
     plt.close(fig)
     claims = frequency_claims(freq, env["conventional"], env["envelope"],
-                              env["rms"][:, pick[0.0]], lin)
+                              env["rms"][:, pick[0.0]], lin, friction=device.friction)
     lines = [
         "## The frequency domain: where the SAI helps (conclusion iii)",
         "",

@@ -129,11 +129,9 @@ def kanai_tajimi(*, duration: float = 20.0, dt: float = 0.01, pga: float = 3.0,
     if not pga <= 1000.0:
         raise InerterValueError(f"`pga` must be at most 1000 m/s² (about 100 g; recorded "
                                 f"motions stay below 30), got {pga!r}.")
-    from ._limits import check_memory
+    from ._limits import check_series
 
-    n = duration / dt + 1
-    check_memory(16.0 * n, f"a ground motion of {duration:g} s at {dt:g} s ({n:.3g} samples)",
-                 "use a shorter duration or a coarser step")
+    check_series(duration, dt, "a ground motion")
     rng = np.random.default_rng(seed)
     t = np.arange(0, duration + 0.5 * dt, dt)
     w = np.linspace(0.1, 60.0, n_components)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._errors import InerterValueError
+from .controllers import DEFAULT_SUPPLY_VOLTAGE
 from .device import PROTOTYPE, SAIDevice
 from .engine.core import SimulationResult, simulate
 from .excitation import Sine
@@ -439,7 +440,7 @@ class TrackSetup:
     current_drive: bool = False
     device: SAIDevice = PROTOTYPE
     compensator_power_max: float = math.inf
-    supply_voltage: float | None = 24.0  # current drive: the driver's supply [V] (None: L/R)
+    supply_voltage: float | None = DEFAULT_SUPPLY_VOLTAGE  # the coil driver's [V] (None: L/R)
 
     def __post_init__(self):
         from .controllers import COMPENSATORS, Target

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from .._errors import InerterValueError
+from .._limits import OVERFLOW
 from ..network import (GROUND, Backlash, Damper, ForceElement, Friction, Hysteretic, Inerter,
                        Spring)
 from . import _layout as _k
@@ -39,14 +40,9 @@ STATUS_MESSAGES = {
     Status.ZENO: f"more than {_k.MAX_EVENTS_PER_STEP} events in one step (Zeno behaviour?)",
     Status.LCP: "no exactly consistent stick/slip assignment at an event (redundant friction "
     "elements?); the least violating one was used",
-    Status.NONFINITE: "the state became NaN, infinite or beyond 1e100 (unstable network, step "
-    "too large, or an input far out of range)",
+    Status.NONFINITE: f"the state became NaN, infinite or beyond {OVERFLOW:g} (unstable "
+    "network, step too large, or an input far out of range)",
 }
-
-
-#: a result beyond this magnitude (SI units) is an overflow, not a number: no physical
-#: quantity of a mechanical network comes near it, and its square is within a float's range
-OVERFLOW = 1e100
 
 
 def _status(code) -> Status | int:
