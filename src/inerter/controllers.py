@@ -116,6 +116,11 @@ class CoilDrive:
         return float(self.device.field_force(mid)), cmd, mid, end
 
 
+#: the columns a semi-active law records per sample (its ``controller_log``, time aside)
+_SEMI_LOG = ("target_inertance_kg", "desired_force_N", "mr_need_N", "mr_command_N",
+             "mr_force_N", "compensator_force_N", "current_command_A", "current_A")
+
+
 def _sign(v: float) -> float:
     return 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
 
@@ -175,6 +180,35 @@ class SemiActive:
 
     def target(self, t):
         return float("nan")
+
+    def _kernel_params(self) -> tuple | None:
+        """``(kind, parameters after friction and f_max)`` of the compiled law (None:
+        the law has no compiled form)."""
+        return None
+
+    def kernel_law(self, sys):
+        """The law compiled for ``sys`` (:class:`inerter.engine.control.KernelLaw`), or
+        None where only the Python path can run it: with a coil drive, or in a subclass
+        that changes what the law computes."""
+        from .engine import _laws
+        from .engine.control import KernelLaw, coordinate, element
+
+        owner = next((c for c in type(self).__mro__ if "_kernel_params" in c.__dict__), None)
+        if self.drive is not None or owner is None or any(
+                getattr(type(self), n) is not getattr(owner, n)
+                for n in ("__call__", "desired_force", "extra_commands", "target")):
+            return None
+        got = self._kernel_params()
+        if got is None:
+            return None
+        kind, params = got
+        comp = getattr(self, "compensator", None)
+        index = [coordinate(sys, self.ends[0]), coordinate(sys, self.ends[1]),
+                 element(sys, self.mr_element, "friction"),
+                 -1 if comp is None else element(sys, comp, "actuators"),
+                 COMPENSATORS.index(getattr(self, "compensator_kind", "ideal")),
+                 coordinate(sys, self.road) if kind == _laws.LAW_CLIPPED_OPTIMAL else -1]
+        return KernelLaw(kind, [self.friction, self.f_max, *params], index, _SEMI_LOG)
 
     def __call__(self, m) -> dict:
         _, dv, _ = m.relative(*self.ends)
@@ -267,6 +301,16 @@ class InertanceTracking(SemiActive):
     def target(self, t):
         return float(self.target_inertance(t))
 
+    def _kernel_params(self):
+        from .engine._laws import LAW_TRACKING
+
+        tg = self.target_inertance
+        if type(tg) is not Target:
+            return None  # a callable target: the Python path
+        end = math.nan if tg.end is None else tg.end
+        return LAW_TRACKING, (self.inertance, self.viscous, tg.start, end, tg.t0, tg.t1,
+                              self.compensator_max, self.compensator_power_max)
+
     def desired_force(self, m) -> float:
         _, dv, da = m.relative(*self.ends)
         return (self.target(m.t) - self.inertance) * da - self.viscous * dv
@@ -298,6 +342,11 @@ class Skyhook(SemiActive):
     c_sky: float = 2500.0
     on_off: bool = False
 
+    def _kernel_params(self):
+        from .engine._laws import LAW_SKYHOOK, LAW_SKYHOOK_ON_OFF
+
+        return (LAW_SKYHOOK_ON_OFF if self.on_off else LAW_SKYHOOK), (self.c_sky,)
+
     def desired_force(self, m):
         vb = m.v(self.ends[0])
         _, dv, _ = m.relative(*self.ends)
@@ -312,6 +361,11 @@ class Groundhook(SemiActive):
 
     c_ground: float = 2500.0
 
+    def _kernel_params(self):
+        from .engine._laws import LAW_GROUNDHOOK
+
+        return LAW_GROUNDHOOK, (self.c_ground,)
+
     def desired_force(self, m):
         return -self.c_ground * m.v(self.ends[1])
 
@@ -323,6 +377,11 @@ class Hybrid(SemiActive):
     c_sky: float = 2500.0
     c_ground: float = 2500.0
     alpha: float = 0.7
+
+    def _kernel_params(self):
+        from .engine._laws import LAW_HYBRID
+
+        return LAW_HYBRID, (self.c_sky, self.c_ground, self.alpha)
 
     def desired_force(self, m):
         return (self.alpha * self.c_sky * m.v(self.ends[0])
@@ -338,10 +397,16 @@ class ClippedOptimal(SemiActive):
     gain: tuple = (0.0, 0.0, 0.0, 0.0)
     road: str = "road"
 
+    def _kernel_params(self):
+        from .engine._laws import LAW_CLIPPED_OPTIMAL
+
+        return LAW_CLIPPED_OPTIMAL, tuple(float(g) for g in self.gain)
+
     def desired_force(self, m):
         b, w = self.ends
         x = (m.x(b) - m.x(w), m.v(b), m.x(w) - m.x(self.road), m.v(w))
-        return -float(np.dot(self.gain, x))
+        g = self.gain  # (summed in order, as the compiled law does)
+        return -(g[0] * x[0] + g[1] * x[1] + g[2] * x[2] + g[3] * x[3])
 
 
 @dataclass(frozen=True)
@@ -367,9 +432,25 @@ class ClippedVoltage:
         if not (self.v_max >= 0 and math.isfinite(self.v_max)):
             raise InerterValueError(f"`v_max` must be finite and >= 0, got {self.v_max!r}.")
 
+    def kernel_law(self, sys):
+        """The law compiled for ``sys`` (see :meth:`SemiActive.kernel_law`)."""
+        from .engine._laws import LAW_CLIPPED_VOLTAGE
+        from .engine.control import KernelLaw, coordinate, element
+
+        if type(self).__call__ is not ClippedVoltage.__call__:
+            return None
+        index = [element(sys, self.element, "hysteretic")]
+        for n, q in self.states:
+            index += [coordinate(sys, n), 0 if q == "x" else 1]
+        return KernelLaw(LAW_CLIPPED_VOLTAGE, [self.v_max, *map(float, self.gain)], index,
+                         ("desired_force_N", "damper_force_N", "voltage_V"))
+
     def __call__(self, m) -> dict:
         x = [m.x(n) if q == "x" else m.v(n) for n, q in self.states]
-        tc = -float(np.dot(self.gain, x))
+        tc = 0.0  # (summed in order, as the compiled law does)
+        for g, s in zip(self.gain, x):
+            tc += g * s
+        tc = -tc
         t = m.hysteretic_force[self.element]
         v = self.v_max if (tc - t) * t > 0.0 else 0.0
         m.record(desired_force_N=tc, damper_force_N=t, voltage_V=v)

@@ -18,7 +18,12 @@ from .._errors import InerterTypeError, InerterValueError
 from ..network import GROUND
 from .compile import CompiledSystem
 
-__all__ = ["Controller", "Measurement"]
+__all__ = ["Controller", "KernelLaw", "Measurement", "CONTROLLER_PATHS"]
+
+#: how :func:`~inerter.engine.core.simulate` runs a controller: ``"auto"`` (compiled
+#: where the law offers a :class:`KernelLaw`, else Python), ``"compiled"`` (refused for
+#: a law that cannot be compiled) or ``"python"`` (a call back into Python per sample)
+CONTROLLER_PATHS = ("auto", "compiled", "python")
 
 
 class Controller(Protocol):
@@ -108,6 +113,72 @@ class Measurement:
         log.setdefault("time_s", []).append(self.t)
         for k, v in values.items():
             log.setdefault(k, []).append(v)
+
+
+@dataclass(frozen=True, eq=False)
+class KernelLaw:
+    """A built-in law as data, run inside the engine's loop (:mod:`._laws`).
+
+    ``kind`` is one of ``_laws.LAW_*``; ``params`` (float) and ``index`` (int) are laid
+    out as :mod:`._laws` documents; ``log_names`` name the columns of the law's log row
+    (the keys its Python twin records).  A controller offers one through a method
+    ``kernel_law(system) -> KernelLaw | None`` (None: only the Python path can run it).
+    """
+
+    kind: int
+    params: np.ndarray
+    index: np.ndarray
+    log_names: tuple
+
+    def __post_init__(self):
+        object.__setattr__(self, "params", np.ascontiguousarray(self.params, dtype=float))
+        object.__setattr__(self, "index", np.ascontiguousarray(self.index, dtype=np.int64))
+
+    def log(self, rows: np.ndarray, times: np.ndarray) -> dict:
+        """The run's ``controller_log`` from the kernel's rows and the sample times."""
+        out = {"time_s": times}
+        for k, name in enumerate(self.log_names):
+            out[name] = rows[:, k].copy()
+        return out
+
+
+def coordinate(sys: CompiledSystem, node: str) -> int:
+    """``node``'s index among the measured coordinates (free nodes, then driven ones),
+    -1 for the ground."""
+    if node == GROUND:
+        return -1
+    try:
+        return sys.coords.index(node)
+    except ValueError:
+        raise InerterValueError(f"unknown node {node!r}.") from None
+
+
+def element(sys: CompiledSystem, name: str, kind: str) -> int:
+    """The index of element ``name`` among ``sys``'s ``kind`` ("friction", "actuators",
+    "hysteretic") elements, as a controller drives it."""
+    names = getattr(sys, kind)
+    if name not in names:
+        what = {"friction": "a friction", "actuators": "a force",
+                "hysteretic": "a hysteretic"}[kind]
+        raise InerterValueError(f"controller set {name!r}, which is not {what} element.")
+    return names.index(name)
+
+
+def kernel_law(controller, sys: CompiledSystem, path: str = "auto") -> KernelLaw | None:
+    """The compiled form of ``controller`` on ``sys`` (None: the Python path runs it)."""
+    if path not in CONTROLLER_PATHS:
+        raise InerterValueError(f"`controller_path` must be one of {list(CONTROLLER_PATHS)}, "
+                                f"got {path!r}.")
+    if controller is None or path == "python":
+        return None
+    make = getattr(controller, "kernel_law", None)
+    law = make(sys) if callable(make) else None
+    if law is None and path == "compiled":
+        raise InerterValueError(
+            f"controller {type(controller).__name__} has no compiled form (a law of "
+            "inerter.controllers without a coil drive or a callable target has one); use "
+            "controller_path='auto' or 'python'.")
+    return law
 
 
 def apply_command(sys: CompiledSystem, command, bounds, uforce) -> None:

@@ -18,7 +18,7 @@ from ..network import GROUND, Network
 from .._limits import check_nyquist, check_steps, check_trace
 from ._layout import Trace, empty_trace
 from .compile import CompiledSystem
-from .control import Controller, Measurement, apply_command, sample_segments
+from .control import Controller, Measurement, apply_command, kernel_law, sample_segments
 from .packing import as_system, initial_modes, initial_state, pack
 from .results import STATUS_MESSAGES, SimulationResult, Status, SteadyCycleResult, finish
 from .solvers import Exact, RungeKutta, Solver, as_solver
@@ -84,6 +84,7 @@ def simulate(
     x0: Mapping[str, float] | None = None,
     v0: Mapping[str, float] | None = None,
     controller: Controller | None = None,
+    controller_path: str = "auto",
     raise_on_failure: bool = True,
 ) -> SimulationResult:
     """Simulate a network with exact stick-slip.
@@ -116,6 +117,15 @@ def simulate(
         Called every ``controller.sample_period`` with a :class:`Measurement`; sets
         friction bounds and actuator forces (zero-order hold).  What it records goes to
         ``result.controller_log``.
+    controller_path : {"auto", "compiled", "python"}
+        How the controller runs.  ``"auto"`` (default): the built-in laws of
+        :mod:`inerter.controllers` (without a coil drive, with a constant or ramped
+        :class:`~inerter.controllers.Target`) run compiled inside the engine's loop, any
+        other controller is called in Python at each sample.  ``"compiled"`` refuses a
+        controller without a compiled form; ``"python"`` always calls back.  Both paths
+        give the same run: bitwise for the laws that read only free nodes, to round-off
+        where a law reads a driven node (the compiled law evaluates its source in the
+        kernel, the Python one through the signal's ``evaluate``).
     raise_on_failure : bool
         Raise :class:`SimulationError` when the run fails (default) instead of
         returning a result with a failed ``status``.
@@ -141,7 +151,9 @@ def simulate(
     check_trace(n_out, dt, duration, sys)
     check_steps(float(n_out) * substeps, f"{duration:g} s at {dt / substeps:g} s",
                 "a shorter duration or a coarser step")
-    step = _solver(solver, method, sys).stepper(sys, h)
+    solver_ = _solver(solver, method, sys)
+    law = kernel_law(controller, sys, controller_path)
+    step = None if law is not None else solver_.stepper(sys, h)
     packed = pack(sys)
     y = initial_state(sys, x0, v0, t0)
     nf, ng = sys.n_free, sys.n_groups
@@ -164,6 +176,20 @@ def simulate(
     probe_ready = False
     driven_signals = [sys.network.prescribed[d] for d in sys.driven]
     xd, vd, ad = (np.zeros(len(driven_signals)) for _ in range(3))
+    if law is not None:
+        m = segments[0][1] - segments[0][0]
+        rows = np.zeros((len(segments), len(law.log_names)))
+        n_samples, bad = solver_.controlled(sys, h)(
+            kb, bounds, uforce, t0, n_steps_total, substeps, m, y, mode, out, counters, probe,
+            law.kind, law.params, law.index, sys.src_kind, sys.src_par.ravel(), sys.table,
+            sys.group_of, len(sys.actuators), BOUNDS, UHIST, rows, xd, vd, ad)
+        if bad >= 0:
+            name, val = ((sys.friction[bad], bounds[bad]) if bad < len(bounds) else
+                         (sys.actuators[bad - len(bounds)], uforce[bad - len(bounds)]))
+            raise InerterValueError(f"controller set {name!r} to a non-finite value "
+                                    f"{float(val)!r}.")
+        log = law.log(rows[:n_samples], t0 + h * (m * np.arange(n_samples)))
+        segments = ()
     for i0, i1 in segments:
         if controller is not None:
             if not probe_ready:  # the state at t0, for the very first sample

@@ -51,6 +51,13 @@ class Solver:
         advanced in place, outputs written to the :class:`~._layout.Trace` ``out``)."""
         raise NotImplementedError
 
+    def controlled(self, sys: CompiledSystem, h: float):
+        """``run(kb, bounds, uforce, t0, n_steps, n_sub, m, y, mode, out, counters, probe,
+        *law)``: a whole run of ``sys`` under a compiled law sampled every ``m`` internal
+        steps (:mod:`._laws`; ``law`` its arrays, the sources', the history and the log);
+        returns ``(samples taken, element set to a non-finite value or -1)``."""
+        raise NotImplementedError
+
     def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
         """All runs of ``packed`` (:class:`~.packing.Packed`) side by side, every core."""
         raise NotImplementedError
@@ -113,6 +120,16 @@ class Exact(Solver):
 
         return step
 
+    def controlled(self, sys, h):
+        from ._laws import run_exact
+
+        ws = self.workspace(sys, h)
+
+        def run(kb, bounds, uforce, t0, *args):
+            return run_exact(ws, kb, bounds, uforce, float(t0), *args)
+
+        return run
+
     def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
         from ._exact.run import run_batch
 
@@ -169,6 +186,17 @@ class RungeKutta(Solver):
                         n_sub, y, mode, out, counters, last, probe)
 
         return step
+
+    def controlled(self, sys, h):
+        from ._laws import run_rk
+
+        A, B, C = self.tableau
+
+        def run(kb, bounds, uforce, t0, *args):
+            return run_rk(sys.kdata, sys.kindex, A, B, C, h, kb, bounds, uforce, float(t0),
+                          *args)
+
+        return run
 
     def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
         from ._rk.run import run_batch

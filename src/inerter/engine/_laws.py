@@ -1,0 +1,243 @@
+"""The built-in control laws, compiled: what :mod:`inerter.controllers`' laws do at each
+sample, run inside the engine's loop instead of calling back into Python.
+
+A law is data: its ``kind`` (``LAW_*``), a float parameter vector ``lp`` and an integer
+one ``li`` (layouts below, written by :class:`inerter.engine.control.KernelLaw`).  At
+each sample :func:`sample` reads the measurement (the one-row probe trace of the state
+at the sample, and the driven nodes' sources at its time), applies the law, writes the
+held command into the run's friction ``bounds`` and controlled inputs ``uforce``, the
+kernel elements' bounds ``kb`` and the history rows, and the law's log row.  The
+operations are those of the Python laws, in the same order, so that a run gives the
+same numbers either way (:func:`inerter.engine.core.simulate`'s ``controller_path``).
+
+Semi-active laws (:class:`inerter.controllers.SemiActive`):
+
+* ``lp``: ``[friction, f_max, law parameters...]``: tracking ``inertance, viscous,
+  target start, target end (NaN: constant), ramp t0, ramp t1, compensator bound,
+  compensator power bound``; skyhook ``c_sky``; groundhook ``c_ground``; hybrid
+  ``c_sky, c_ground, alpha``; clipped-optimal the four gains;
+* ``li``: ``[end i, end j, MR friction element, compensator force element (-1: none),
+  compensator kind (0 ideal, 1 dissipative, 2 active), road coordinate]``, coordinates
+  numbered free nodes first then driven ones, -1 the ground;
+* log row: target inertance, desired force, MR need, MR command, MR force,
+  compensator force, current command, current (the last two NaN: no coil here).
+
+Dyke's clipped voltage (:class:`inerter.controllers.ClippedVoltage`): ``lp = [v_max,
+gains...]``; ``li = [hysteretic element, (coordinate, 0 for x | 1 for v) per gain]``;
+log row: desired force, damper force, voltage.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._exact.run import run_segment as exact_segment
+from ._jit import njit
+from ._layout import STATUS_NONFINITE, STATUS_ZENO
+from ._rk.run import run_segment as rk_segment
+from ._sources import N_SRC_PAR, _src_eval
+
+LAW_TRACKING, LAW_SKYHOOK, LAW_SKYHOOK_ON_OFF, LAW_GROUNDHOOK, LAW_HYBRID = range(5)
+LAW_CLIPPED_OPTIMAL, LAW_CLIPPED_VOLTAGE = 5, 6
+
+#: compensator kinds, as :data:`inerter.controllers.COMPENSATORS` orders them
+COMP_IDEAL, COMP_DISSIPATIVE, COMP_ACTIVE = range(3)
+
+#: the log row's width of the semi-active laws and of the clipped voltage
+N_LOG_SEMI, N_LOG_VOLTAGE = 8, 3
+
+# li of the semi-active laws
+LI_END_I, LI_END_J, LI_MR, LI_COMP, LI_COMP_KIND, LI_ROAD = range(6)
+# lp of the semi-active laws
+LP_FRICTION, LP_FMAX = 0, 1
+
+
+@njit(inline="always")
+def _clip(x, lo, hi):
+    """``min(max(x, lo), hi)`` as Python evaluates it (the first of equals wins)."""
+    if lo > x:
+        x = lo
+    if x > hi:
+        x = hi
+    return x
+
+
+@njit(inline="always")
+def _meas(c, X, nf, nd):
+    """Coordinate ``c``'s entry of the measured ``X`` (free part) or ``nd`` (driven part);
+    0.0 at the ground (``c < 0``)."""
+    if c < 0:
+        return 0.0
+    if c < nf:
+        return X[c]
+    return nd[c - nf]
+
+
+@njit
+def sample(kind, lp, li, t, probe, src_kind, src_par, table, xd, vd, ad, bounds, uforce,
+           nu, group_of, kb, log_row):
+    """One sample of the law: measure, command, hold.  Returns the index of an element
+    the law set to a non-finite value (-1: none)."""
+    nf = probe.x.shape[1]
+    x = probe.x[0]
+    v = probe.v[0]
+    a = probe.a[0]
+    for k in range(xd.shape[0]):
+        xd[k], vd[k], ad[k] = _src_eval(src_kind[k], src_par, k * N_SRC_PAR, table, 0, t)
+    bad = -1
+    if kind == LAW_CLIPPED_VOLTAGE:
+        n = lp.shape[0] - 1
+        tc = 0.0
+        for q in range(n):
+            c = li[1 + 2 * q]
+            s = _meas(c, x, nf, xd) if li[2 + 2 * q] == 0 else _meas(c, v, nf, vd)
+            tc += lp[1 + q] * s
+        tc = -tc
+        e = li[0]
+        tf = probe.hforce[0, e]
+        volt = lp[0] if (tc - tf) * tf > 0.0 else 0.0
+        log_row[0] = tc
+        log_row[1] = tf
+        log_row[2] = volt
+        uforce[nu + e] = volt
+    else:
+        ci = li[LI_END_I]
+        cj = li[LI_END_J]
+        dv = _meas(ci, v, nf, vd) - _meas(cj, v, nf, vd)
+        da = _meas(ci, a, nf, ad) - _meas(cj, a, nf, ad)
+        sgn = 1.0 if dv > 0 else (-1.0 if dv < 0 else 0.0)
+        fric = lp[LP_FRICTION]
+        target = math.nan
+        if kind == LAW_TRACKING:
+            target = lp[4]
+            if not math.isnan(lp[5]):
+                s = _clip((t - lp[6]) / (lp[7] - lp[6]), 0.0, 1.0)
+                target = lp[4] + (lp[5] - lp[4]) * s
+            t_d = (target - lp[2]) * da - lp[3] * dv
+        elif kind == LAW_SKYHOOK:
+            t_d = lp[2] * _meas(ci, v, nf, vd)
+        elif kind == LAW_SKYHOOK_ON_OFF:
+            vb = _meas(ci, v, nf, vd)
+            t_d = lp[2] * dv if vb * dv > 0 else 0.0
+        elif kind == LAW_GROUNDHOOK:
+            t_d = -lp[2] * _meas(cj, v, nf, vd)
+        elif kind == LAW_HYBRID:
+            t_d = (lp[4] * lp[2] * _meas(ci, v, nf, vd)
+                   - (1.0 - lp[4]) * lp[3] * _meas(cj, v, nf, vd))
+        else:  # LAW_CLIPPED_OPTIMAL: x = [z_b - z_w, v_b, z_w - z_r, v_w]
+            cr = li[LI_ROAD]
+            xb = _meas(ci, x, nf, xd)
+            xw = _meas(cj, x, nf, xd)
+            t_d = -(lp[2] * (xb - xw) + lp[3] * _meas(ci, v, nf, vd)
+                    + lp[4] * (xw - _meas(cr, x, nf, xd)) + lp[5] * _meas(cj, v, nf, vd))
+        extra = t_d * sgn - fric if sgn != 0.0 else 0.0
+        u_cmd = _clip(extra, 0.0, lp[LP_FMAX])
+        u = u_cmd
+        mr = li[LI_MR]
+        bounds[mr] = fric + u
+        if not np.isfinite(bounds[mr]):
+            bad = mr
+        fcom = 0.0
+        comp = li[LI_COMP]
+        if kind == LAW_TRACKING and comp >= 0:
+            cmax = lp[8]
+            want = target * da
+            sai_force = lp[2] * da + lp[3] * dv + (fric + u) * sgn
+            fc = _clip(sai_force - want, -cmax, cmax)
+            tension = -fc
+            ck = li[LI_COMP_KIND]
+            if ck == COMP_DISSIPATIVE and tension * sgn <= 0.0:
+                tension = 0.0
+            elif ck == COMP_ACTIVE and abs(tension * dv) > lp[9]:
+                tension = math.copysign(lp[9] / abs(dv), tension)
+            uforce[comp] = tension
+            fcom = -tension
+            if not np.isfinite(tension):
+                bad = len(bounds) + comp
+        log_row[0] = target
+        log_row[1] = t_d
+        log_row[2] = extra
+        log_row[3] = u_cmd
+        log_row[4] = u
+        log_row[5] = fcom
+        log_row[6] = math.nan
+        log_row[7] = math.nan
+    for g in range(kb.shape[0]):
+        kb[g] = 0.0
+    for e in range(bounds.shape[0]):
+        kb[group_of[e]] += bounds[e]
+    return bad
+
+
+@njit(inline="always")
+def hold(bounds, uforce, i0, i1, n_sub, n_steps, BOUNDS, UHIST):
+    """The held command in the history rows of the outputs of steps ``i0 .. i1``."""
+    k0 = (i0 + n_sub - 1) // n_sub
+    k1 = i1 // n_sub + 1 if i1 == n_steps else (i1 + n_sub - 1) // n_sub
+    for k in range(k0, k1):
+        for e in range(bounds.shape[0]):
+            BOUNDS[k, e] = bounds[e]
+        for j in range(uforce.shape[0]):
+            UHIST[k, j] = uforce[j]
+
+
+# The two drivers: the same loop around each method's segment runner (a numba function
+# cannot take the runner as an argument and stay cached).  Their integer and boolean
+# arguments to the runner are variables, never literals, so that they call the very
+# specialisation a Python-driven run compiles.
+@njit
+def run_exact(ws, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out, counters,
+              probe, law, lp, li, src_kind, src_par, table, group_of, nu, BOUNDS, UHIST, LOG,
+              xd, vd, ad):
+    """A run of the exact method (:func:`._exact.run.run_segment`, workspace ``ws``)
+    under the law ``law, lp, li``, sampled every ``m`` internal steps.  Returns the
+    samples taken and the element set to a non-finite value (-1: none)."""
+    i0 = n_steps - n_steps
+    no = n_steps < i0
+    exact_segment(ws, kb, uforce, t_start, i0, i0, n_sub, y, mode, out, counters, no, probe)
+    h = ws.h
+    s = 0
+    while i0 < n_steps:
+        i1 = min(i0 + m, n_steps)
+        bad = sample(law, lp, li, t_start + i0 * h, probe, src_kind, src_par, table, xd, vd,
+                     ad, bounds, uforce, nu, group_of, kb, LOG[s])
+        s += 1
+        if bad >= 0:
+            return s, bad
+        hold(bounds, uforce, i0, i1, n_sub, n_steps, BOUNDS, UHIST)
+        last = i1 == n_steps
+        exact_segment(ws, kb, uforce, t_start, i0, i1, n_sub, y, mode, out, counters, last,
+                      probe)
+        if counters[2] == STATUS_ZENO or counters[2] == STATUS_NONFINITE:
+            break
+        i0 = i1
+    return s, -1
+
+
+@njit
+def run_rk(P, IX, A, B, C, h, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out,
+           counters, probe, law, lp, li, src_kind, src_par, table, group_of, nu, BOUNDS,
+           UHIST, LOG, xd, vd, ad):
+    """:func:`run_exact` on a Runge-Kutta tableau ``A, B, C`` at the step ``h``
+    (:func:`._rk.run.run_segment`, packed system ``P, IX``)."""
+    i0 = n_steps - n_steps
+    no = n_steps < i0
+    rk_segment(P, IX, kb, uforce, A, B, C, t_start, h, i0, i0, n_sub, y, mode, out, counters,
+               no, probe)
+    s = 0
+    while i0 < n_steps:
+        i1 = min(i0 + m, n_steps)
+        bad = sample(law, lp, li, t_start + i0 * h, probe, src_kind, src_par, table, xd, vd,
+                     ad, bounds, uforce, nu, group_of, kb, LOG[s])
+        s += 1
+        if bad >= 0:
+            return s, bad
+        hold(bounds, uforce, i0, i1, n_sub, n_steps, BOUNDS, UHIST)
+        last = i1 == n_steps
+        rk_segment(P, IX, kb, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mode, out,
+                   counters, last, probe)
+        if counters[2] == STATUS_ZENO or counters[2] == STATUS_NONFINITE:
+            break
+        i0 = i1
+    return s, -1

@@ -1,0 +1,126 @@
+"""The built-in control laws compiled into the engine's loop (issue 19, item 1): each law
+gives the very run its Python twin gives, and what cannot be compiled still runs."""
+from __future__ import annotations
+
+import functools
+import math
+import numpy as np
+import pytest
+
+import inerter.ride as ride
+import inerter.structures as structures
+import inerter.systems as systems
+from inerter import InerterValueError
+from inerter.controllers import ClippedVoltage, Hybrid, InertanceTracking, Skyhook, Target
+from inerter.engine.core import simulate
+from inerter.systems import TrackSetup, track_network
+
+ARRAYS = ("x", "v", "a", "bounds", "modes")
+
+
+def _both(monkeypatch, module, call):
+    """``call()`` with the module's ``simulate`` forced to each controller path."""
+    out = {}
+    for path in ("python", "compiled"):
+        monkeypatch.setattr(module, "simulate", functools.partial(simulate,
+                                                                  controller_path=path))
+        out[path] = call()
+    return out["python"], out["compiled"]
+
+
+def _assert_same(a, b):
+    for k in ARRAYS:
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k), err_msg=k)
+    for k in a.forces:
+        np.testing.assert_array_equal(a.forces[k], b.forces[k], err_msg=k)
+    assert a.controller_log.keys() == b.controller_log.keys()
+    for k in a.controller_log:
+        np.testing.assert_array_equal(a.controller_log[k], b.controller_log[k], err_msg=k)
+    assert a.n_events == b.n_events
+
+
+@pytest.mark.parametrize("controller", ["skyhook", "skyhook-onoff", "groundhook", "hybrid",
+                                        "clipped-optimal", "inertance"])
+def test_ride_laws_compiled_are_bitwise_their_python_runs(monkeypatch, controller):
+    """Runge-Kutta kernel, a road (a driven node, read by clipped-optimal): bitwise."""
+    py, co = _both(monkeypatch, ride, lambda: ride.run_ride(controller=controller,
+                                                            duration=4.0, seed=7))
+    _assert_same(py.result, co.result)
+    assert len(co.result.controller_log["time_s"]) == 4000
+
+
+@pytest.mark.parametrize("compensator", [None, "ideal", "dissipative", "active"])
+def test_tracking_with_each_compensator_compiled_is_bitwise(monkeypatch, compensator):
+    """The exact kernel, a ramped target, each compensator kind (the active one at a power
+    bound that bites)."""
+    setup = TrackSetup(target=Target(500.0, 5000.0, 0.0, 3.0), compensator=compensator,
+                       compensator_power_max=50.0)
+    py, co = _both(monkeypatch, systems, lambda: systems.run_track(setup, duration=3.0))
+    _assert_same(py.result, co.result)
+    if compensator == "active":  # the power bound bites
+        log = co.result.controller_log
+        dv = np.interp(log["time_s"], co.time, co.relative_velocity)
+        power = np.abs(log["compensator_force_N"] * dv)
+        assert power.max() <= 50.0 * (1 + 1e-9) and np.mean(power > 49.9) > 0.05
+
+
+def test_isolator_and_substeps_and_slow_sampling(monkeypatch):
+    """Samples every 5 ms over 4 substeps of a 1-ms output step: the hold lands on the
+    same output rows."""
+    setup = TrackSetup(compensator="ideal", sample_period=5e-3)
+    py, co = _both(monkeypatch, systems,
+                   lambda: systems.run_track(setup, duration=2.0, substeps=4))
+    _assert_same(py.result, co.result)
+    iso = systems.IsolatorSetup()
+    py, co = _both(monkeypatch, systems, lambda: systems.run_isolator(iso, duration=3.0))
+    _assert_same(py.result, co.result)
+
+
+def test_clipped_voltage_on_the_mr_frame_is_bitwise(monkeypatch):
+    frame, gm = structures.three_storey_mr_frame()
+    gm = type(gm)(gm.time[:801], gm.acceleration[:801], gm.name)
+    states = tuple((structures._floor(i), q) for q in ("x", "v") for i in range(1, 4))
+    gain = structures.frame_lqr_gain(frame, force_weight=1e-11)
+    ctl = ClippedVoltage("mr", gain, states, 2.25, 1e-3)
+    py, co = _both(monkeypatch, structures,
+                   lambda: structures.run_frame(frame, gm, controller=ctl))
+    _assert_same(py.result, co.result)
+    assert set(np.unique(co.result.controller_log["voltage_V"])) == {0.0, 2.25}
+
+
+def test_what_cannot_be_compiled_runs_in_python_and_compiled_refuses_it():
+    net = track_network(TrackSetup())
+    base = dict(inertance=600.0, friction=50.0, ends=("x1", "ground"))
+    callable_target = InertanceTracking(lambda t: 3000.0, **base)
+    assert callable_target.kernel_law(simulate.__globals__["as_system"](net)) is None
+
+    class Mine(Skyhook):  # a user's law: its own desired force, never the compiled one
+        def desired_force(self, m):
+            return 100.0 * m.v("x1")
+
+    mine = Mine(ends=("x1", "ground"))
+    a = simulate(net, duration=0.3, controller=mine)
+    b = simulate(net, duration=0.3, controller=mine, controller_path="python")
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_allclose(a.controller_log["desired_force_N"][1:],
+                               100.0 * a.v[:-1, a.coords.index("x1")][1:], rtol=1e-12)
+    for ctl in (callable_target, mine):
+        with pytest.raises(InerterValueError, match="no compiled form"):
+            simulate(net, duration=0.1, controller=ctl, controller_path="compiled")
+    with pytest.raises(InerterValueError, match="controller_path"):
+        simulate(net, duration=0.1, controller=mine, controller_path="numba")
+    with pytest.raises(InerterValueError, match="unknown node 'nowhere'"):
+        simulate(net, duration=0.1, controller=Skyhook(ends=("nowhere", "ground")))
+    with pytest.raises(InerterValueError, match="not a friction"):
+        simulate(net, duration=0.1, controller=Skyhook(ends=("x1", "ground"), mr_element="x"))
+
+
+def test_a_non_finite_command_is_the_python_paths_error():
+    net = track_network(TrackSetup())
+    bad = Hybrid(alpha=math.nan, ends=("x1", "ground"), friction=1.0)  # (unchecked)
+    msgs = []
+    for path in ("python", "compiled"):
+        with pytest.raises(InerterValueError, match="non-finite") as e:
+            simulate(net, duration=0.2, controller=bad, controller_path=path)
+        msgs.append(str(e.value))
+    assert msgs[0] == msgs[1]
