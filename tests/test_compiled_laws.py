@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import functools
 import math
+
 import numpy as np
 import pytest
 
-import inerter.ride as ride
-import inerter.structures as structures
-import inerter.systems as systems
-from inerter import InerterValueError
-from inerter.controllers import ClippedVoltage, Hybrid, InertanceTracking, Skyhook, Target
+from inerter import InerterValueError, ride, structures, systems
+from inerter.controllers import (
+    ClippedVoltage,
+    Hybrid,
+    InertanceTracking,
+    Skyhook,
+    Target,
+)
 from inerter.engine.core import simulate
+from inerter.engine.packing import as_system
 from inerter.systems import TrackSetup, track_network
 
 ARRAYS = ("x", "v", "a", "bounds", "modes")
@@ -90,9 +95,9 @@ def test_clipped_voltage_on_the_mr_frame_is_bitwise(monkeypatch):
 
 def test_what_cannot_be_compiled_runs_in_python_and_compiled_refuses_it():
     net = track_network(TrackSetup())
-    base = dict(inertance=600.0, friction=50.0, ends=("x1", "ground"))
+    base = {"inertance": 600.0, "friction": 50.0, "ends": ("x1", "ground")}
     callable_target = InertanceTracking(lambda t: 3000.0, **base)
-    assert callable_target.kernel_law(simulate.__globals__["as_system"](net)) is None
+    assert callable_target.kernel_law(as_system(net)) is None
 
     class Mine(Skyhook):  # a user's law: its own desired force, never the compiled one
         def desired_force(self, m):

@@ -56,9 +56,9 @@ LP_FRICTION, LP_FMAX = 0, 1
 @njit(inline="always")
 def _clip(x, lo, hi):
     """``min(max(x, lo), hi)`` as Python evaluates it (the first of equals wins)."""
-    if lo > x:
+    if lo > x:  # noqa: PLR1730 (not max: its NaN and signed-zero rules differ)
         x = lo
-    if x > hi:
+    if x > hi:  # noqa: PLR1730
         x = hi
     return x
 

@@ -18,7 +18,7 @@ from .._errors import InerterTypeError, InerterValueError
 from ..network import GROUND
 from .compile import CompiledSystem
 
-__all__ = ["Controller", "KernelLaw", "Measurement", "CONTROLLER_PATHS"]
+__all__ = ["CONTROLLER_PATHS", "Controller", "KernelLaw", "Measurement"]
 
 #: how :func:`~inerter.engine.core.simulate` runs a controller: ``"auto"`` (compiled
 #: where the law offers a :class:`KernelLaw`, else Python), ``"compiled"`` (refused for
