@@ -142,7 +142,7 @@ def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,
     t_start = time.perf_counter()
     # a first run: the Runge-Kutta kernel (real-device effects, the MR frame) compiles on
     # the other core while this process compiles the exact one for the rig figures
-    background = compile_in_background(["rk"])
+    background = compile_in_background(["rk", "control"])
     try:
         return _reproduce(out, device, progress, mr_record, mr_columns, t_start)
     finally:

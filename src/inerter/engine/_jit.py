@@ -67,12 +67,14 @@ else:  # pragma: no cover - exercised in a subprocess test
 
 
 #: the engine's kernels by name: (package folder, module whose cache marks it compiled)
-KERNELS = {"exact": ("_exact", "run"), "rk": ("_rk", "step"), "lanes": ("_exact", "lanes")}
+KERNELS = {"exact": ("_exact", "run"), "rk": ("_rk", "step"), "lanes": ("_exact", "lanes"),
+           "control": ("", "_laws")}
 
 
 def cache_is_warm(kernel: str = "exact") -> bool:
     """Whether numba's cache holds the engine's compiled ``kernel`` (:data:`KERNELS`:
-    the single-run exact kernel, the Runge-Kutta one, the batched lanes): where it does
+    the single-run exact kernel, the Runge-Kutta one, the batched lanes, the compiled
+    control laws' loops): where it does
     not, its first run compiles it (up to a minute on a small machine).  True without
     the JIT."""
     if not JIT_ENABLED:
@@ -89,7 +91,8 @@ def cache_is_warm(kernel: str = "exact") -> bool:
     for k, place in enumerate(places):
         # beside the source: __pycache__/<module>.*.nbi; in a cache folder numba names
         # each source folder <folder>_<hash>/
-        pattern = f"{module}.*.nbi" if k == 0 and not env else f"{folder}_*/{module}.*.nbi"
+        pattern = (f"{module}.*.nbi" if k == 0 and not env
+                   else f"{here.name}_*/{module}.*.nbi")
         try:
             if place.is_dir() and next(place.rglob(pattern), None) is not None:
                 return True

@@ -183,11 +183,14 @@ def interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
             # the states at the nodes, then their powers side by side
             for i in range(N_GL):
                 horner(T, K, GL_X[i] * th_end, na, ndyn, ZQ[i])
+            # (the channel ranges as variables: numba compiles a function again for
+            # each set of literal arguments)
+            c0 = na - na
             if do_en:
-                powers4(l, s, ZQ, power_forms, na, pw, 0, 4)
+                powers4(l, s, ZQ, power_forms, na, pw, c0, c0 + 4)
             if do_met:
-                powers4(l, s, ZQ, power_forms, na, pw, 0, 2)  # (no actuator or input work)
-                powers4(l, s, ZQ, power_forms, na, pw, 4, N_CH)
+                powers4(l, s, ZQ, power_forms, na, pw, c0, c0 + 2)  # (no actuator or input work)
+                powers4(l, s, ZQ, power_forms, na, pw, c0 + 4, c0 + N_CH)
             for i in range(N_GL):
                 wq = GL_W[i] * dur
                 o = i * N_CH
@@ -445,7 +448,8 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out, counte
         y[2 * nf + q] = en[q]
     if s < 0 or counters[2] == STATUS_ZENO or counters[2] == STATUS_NONFINITE:
         return
-    _record_row(0, l, s, z, mode, en, ws, probe)
+    _record_row(i0 - i0, l, s, z, mode, en, ws, probe)  # (row 0, not a literal: one
+    # specialisation of _record_row)
     if record_last and i1 % n_sub == 0:
         _record_row(i1 // n_sub, l, s, z, mode, en, ws, out)
 

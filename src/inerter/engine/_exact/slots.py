@@ -250,7 +250,8 @@ def _build_slot(l, code, s, ws):
     expm_many(A, na, h, TAUS, FN)
     propagator[l, s] = FN[N_GL]
     ws.node_prop[l, s] = FN[:N_GL]
-    power_forms_of(l, s, ws, False)
+    power_forms_of(l, s, ws, s < 0)  # False, as a variable: one specialisation (numba
+    # compiles a function again for each literal argument it is called with)
     has_forms[l, s] = 0
     slot_code[l, s] = code
     return s
@@ -455,7 +456,7 @@ def build_step_forms(l, s, ws):
     if has_forms[l, s] != 0:
         return
     na = lay.na
-    power_forms_of(l, s, ws, True)
+    power_forms_of(l, s, ws, s >= 0)  # True, as a variable (see _build_slot)
     W = step_forms[l, s]
     mask = 0
     for q in range(N_CH):
