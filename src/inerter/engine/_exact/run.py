@@ -430,7 +430,7 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out, counte
     h = ws.h
     nf = lay.nf
     na = lay.na
-    l = 0
+    l = i0 - i0  # lane 0, as a variable: the lanes kernel calls the same specialisations
     z = np.zeros(na)
     zn = np.zeros(na)
     fill_state(l, z, y, bounds, uforce, t_start + i0 * h, ws)
