@@ -25,6 +25,9 @@ Rows:
   and restarts for the rig);
 * the MR-damper models (``bench_mrmodels.py``): one Spencer evaluation and a whole fit,
   compiled, against the same model in ``solve_ivp``;
+* controlled runs (``bench_control.py``): the quarter car under each built-in law
+  compiled into the engine's loop, against the same law called in Python per sample,
+  the passive car and a ``solve_ivp`` closed loop;
 * compile time of the first call, with an empty numba cache and with it filled, and the
   cold start a new user meets (``bench_startup.py``: import, first simulate, first
   steady_cycle, first and second ``inerter reproduce``, every compilation listed).
@@ -316,6 +319,12 @@ def main(argv=None):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     mod.main()
+    print("Controlled runs (bench_control.py): built-in laws compiled, in Python, solve_ivp")
+    spec = importlib.util.spec_from_file_location(
+        "bench_control", Path(__file__).resolve().parent / "bench_control.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main(["--duration", "10" if args.quick else "60", "--no-compile"])
     if not args.no_compile:
         bench_compile()
         print("Cold start (bench_startup.py): fresh processes, each with an empty numba cache")

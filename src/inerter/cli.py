@@ -62,8 +62,8 @@ class _Command(click.Command):
             from .engine._jit import cache_is_warm
 
             if not cache_is_warm():
-                click.echo("inerter: compiling the simulation engine once (a minute or two on "
-                           "a small machine); later runs start at once.", err=True)
+                click.echo("inerter: compiling the simulation engine once (about a minute on "
+                           "a 2-core machine); later runs start at once.", err=True)
         # a result written to standard output keeps it clean: the status line goes to stderr
         to_stdout = any(str(v) == "-" for v in outputs.values())
         quiet = contextlib.redirect_stdout(sys.stderr) if to_stdout else contextlib.nullcontext()
