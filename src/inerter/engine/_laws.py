@@ -32,10 +32,11 @@ import math
 
 import numpy as np
 
+from ._exact.layout import borrowed
 from ._exact.run import run_segment as exact_segment
-from ._jit import njit
-from ._layout import STATUS_NONFINITE, STATUS_ZENO
-from ._rk.run import run_segment as rk_segment
+from ._jit import borrow, njit
+from ._layout import STATUS_NONFINITE, STATUS_ZENO, Trace
+from ._rk.run import segment as rk_segment
 from ._sources import N_SRC_PAR, _src_eval
 
 LAW_TRACKING, LAW_SKYHOOK, LAW_SKYHOOK_ON_OFF, LAW_GROUNDHOOK, LAW_HYBRID = range(5)
@@ -171,6 +172,29 @@ def sample(kind, lp, li, t, probe, src_kind, src_par, table, xd, vd, ad, bounds,
 
 
 @njit(inline="always")
+def _borrow_trace(tr):
+    return Trace(borrow(tr.x), borrow(tr.v), borrow(tr.a), borrow(tr.phi), borrow(tr.mode),
+                 borrow(tr.energy), borrow(tr.hforce))
+
+
+@njit(inline="always")
+def _run_views(kb, bounds, uforce, y, mode, counters, out, probe):
+    """The run's arrays as views that hold no reference (:func:`~._jit.borrow`): numba
+    would count every array the drivers pass, twice a sample, with atomic operations.
+    The caller keeps the owners."""
+    return (borrow(kb), borrow(bounds), borrow(uforce), borrow(y), borrow(mode),
+            borrow(counters), _borrow_trace(out), _borrow_trace(probe))
+
+
+@njit(inline="always")
+def _law_views(lp, li, src_kind, src_par, table, group_of, BOUNDS, UHIST, LOG, xd, vd, ad):
+    """The law's, the sources' and the history's arrays as :func:`_run_views` does."""
+    return (borrow(lp), borrow(li), borrow(src_kind), borrow(src_par), borrow(table),
+            borrow(group_of), borrow(BOUNDS), borrow(UHIST), borrow(LOG), borrow(xd),
+            borrow(vd), borrow(ad))
+
+
+@njit(inline="always")
 def hold(bounds, uforce, i0, i1, n_sub, n_steps, BOUNDS, UHIST):
     """The held command in the history rows of the outputs of steps ``i0 .. i1``."""
     k0 = (i0 + n_sub - 1) // n_sub
@@ -193,6 +217,13 @@ def run_exact(ws, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out, 
     """A run of the exact method (:func:`._exact.run.run_segment`, workspace ``ws``)
     under the law ``law, lp, li``, sampled every ``m`` internal steps.  Returns the
     samples taken and the element set to a non-finite value (-1: none)."""
+    # every array as a view that holds no reference (the caller keeps the owners):
+    # numba would count each one it passes, twice a sample, with atomic operations
+    ws = borrowed(ws)
+    kb, bounds, uforce, y, mode, counters, out, probe = _run_views(
+        kb, bounds, uforce, y, mode, counters, out, probe)
+    lp, li, src_kind, src_par, table, group_of, BOUNDS, UHIST, LOG, xd, vd, ad = _law_views(
+        lp, li, src_kind, src_par, table, group_of, BOUNDS, UHIST, LOG, xd, vd, ad)
     i0 = n_steps - n_steps
     no = n_steps < i0
     exact_segment(ws, kb, uforce, t_start, i0, i0, n_sub, y, mode, out, counters, no, probe)
@@ -216,15 +247,24 @@ def run_exact(ws, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out, 
 
 
 @njit
-def run_rk(P, IX, A, B, C, h, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out,
+def run_rk(wk, P, IX, h, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out,
            counters, probe, law, lp, li, src_kind, src_par, table, group_of, nu, BOUNDS,
            UHIST, LOG, xd, vd, ad):
-    """:func:`run_exact` on a Runge-Kutta tableau ``A, B, C`` at the step ``h``
-    (:func:`._rk.run.run_segment`, packed system ``P, IX``)."""
+    """:func:`run_exact` on the Runge-Kutta kernel at the step ``h`` (:func:`._rk.run.segment`,
+    packed system ``P, IX``, work arrays ``wk`` of :func:`._rk.run.workspace`, allocated
+    once for the run by the caller, who keeps them alive)."""
+    IW, W, MT, SR, ZS, QS, KK, YB, TB, IU = wk
+    wk = (borrow(IW), borrow(W), borrow(MT), borrow(SR), borrow(ZS), borrow(QS), borrow(KK),
+          borrow(YB), borrow(TB), borrow(IU))
+    P, IX = borrow(P), borrow(IX)  # (as in run_exact)
+    kb, bounds, uforce, y, mode, counters, out, probe = _run_views(
+        kb, bounds, uforce, y, mode, counters, out, probe)
+    lp, li, src_kind, src_par, table, group_of, BOUNDS, UHIST, LOG, xd, vd, ad = _law_views(
+        lp, li, src_kind, src_par, table, group_of, BOUNDS, UHIST, LOG, xd, vd, ad)
     i0 = n_steps - n_steps
     no = n_steps < i0
-    rk_segment(P, IX, kb, uforce, A, B, C, t_start, h, i0, i0, n_sub, y, mode, out, counters,
-               no, probe)
+    rk_segment(wk, P, IX, kb, uforce, t_start, h, i0, i0, n_sub, y, mode, out, counters, no,
+               probe)
     s = 0
     while i0 < n_steps:
         i1 = min(i0 + m, n_steps)
@@ -235,8 +275,8 @@ def run_rk(P, IX, A, B, C, h, kb, bounds, uforce, t_start, n_steps, n_sub, m, y,
             return s, bad
         hold(bounds, uforce, i0, i1, n_sub, n_steps, BOUNDS, UHIST)
         last = i1 == n_steps
-        rk_segment(P, IX, kb, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mode, out,
-                   counters, last, probe)
+        rk_segment(wk, P, IX, kb, uforce, t_start, h, i0, i1, n_sub, y, mode, out, counters,
+                   last, probe)
         if counters[2] == STATUS_ZENO or counters[2] == STATUS_NONFINITE:
             break
         i0 = i1

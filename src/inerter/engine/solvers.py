@@ -177,24 +177,25 @@ class RungeKutta(Solver):
         return _tableau(self.order)
 
     def stepper(self, sys, h):
-        from ._rk.run import run_segment
+        from ._rk.run import segment, workspace
 
         A, B, C = self.tableau
+        wk = workspace(sys.kdata, sys.kindex, A, B, C)  # (once per run, not per segment)
 
         def step(bounds, uforce, t0, i0, i1, n_sub, y, mode, out, counters, last, probe):
-            run_segment(sys.kdata, sys.kindex, bounds, uforce, A, B, C, float(t0), h, i0, i1,
-                        n_sub, y, mode, out, counters, last, probe)
+            segment(wk, sys.kdata, sys.kindex, bounds, uforce, float(t0), h, i0, i1, n_sub, y,
+                    mode, out, counters, last, probe)
 
         return step
 
     def controlled(self, sys, h):
         from ._laws import run_rk
+        from ._rk.run import workspace
 
-        A, B, C = self.tableau
+        wk = workspace(sys.kdata, sys.kindex, *self.tableau)
 
         def run(kb, bounds, uforce, t0, *args):
-            return run_rk(sys.kdata, sys.kindex, A, B, C, h, kb, bounds, uforce, float(t0),
-                          *args)
+            return run_rk(wk, sys.kdata, sys.kindex, h, kb, bounds, uforce, float(t0), *args)
 
         return run
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from .._coulomb import (CANDIDATE, assign, kinematic_mode, n_assignments, project, settle,
                         slip_violation, stick_violation)
-from .._jit import njit, prange
+from .._jit import borrow, njit, prange
 from .._hysteresis import K_BACKLASH, N_HPAR, N_HSTATE, gap_mode
 from .._layout import (H_NF, H_NFR, H_NFS, H_NH, H_NP, H_NU, H_OHPAR, H_XHK, H_XKIN, I_DEL, I_GF, I_GP, I_MINVG,
                        MAX_EVENTS_PER_STEP, N_ENERGY, N_MATS, STATUS_LCP, STATUS_NONFINITE,
@@ -23,7 +23,7 @@ from .step import (FLAG_EVENT, I_WS, IW_HAVE, IW_IHI, IW_ILO, IW_JOB, IW_NS, IW_
                    W_H, W_HH, W_HI, W_TC, W_TCIN, W_TEND, W_TENDIN, W_THAVE, W_TSTART, _advance,
                    offsets)
 
-__all__ = ["run_batch", "run_segment"]
+__all__ = ["run_batch", "run_segment", "segment", "workspace"]
 
 
 @njit(inline="always")
@@ -161,6 +161,48 @@ def resolve_modes(t, P, IX, IW, W, MT, SR, ZS, QS, KK, YB, TB, IU, counters):
 
 
 @njit
+def workspace(P, IX, A, B, C):
+    """The work arrays of one run of the packed system ``P, IX`` on the tableau ``A, B,
+    C``: ``(IW, W, MT, SR, ZS, QS, KK, YB, TB, IU)``, the matrices unpacked into ``MT``
+    and the tableau into ``TB, IU`` (what :func:`segment` reuses from one segment to the
+    next; it resets the rest)."""
+    ns = B.shape[0]
+    nf = IX[H_NF]
+    npr = IX[H_NP]
+    nfr = IX[H_NFR]
+    nu = IX[H_NU]
+    nfs = IX[H_NFS]
+    nh = IX[H_NH]
+    ny = 2 * nf + N_HSTATE * nh + N_ENERGY
+    d = max(max(max(nf, npr), max(nfr, nu)), max(nfs, 1))
+    dz = max(d, N_HSTATE * nh)
+    _, _, _, nIW, _, _, nW = offsets(IX, ns)
+    IW = np.zeros(nIW, dtype=np.int64)
+    W = np.zeros(nW)
+    MT = np.zeros((N_MATS + 1, d, d))
+    SR = np.zeros((ns + 2, 4, d))
+    ZS = np.zeros((ns + 2, 3, dz))
+    QS = np.zeros((ns + 2, 7, dz))
+    KK = np.zeros((ns + 2, ny))
+    YB = np.zeros((4, ny))
+    TB = np.zeros((ns + 2, ns))
+    IU = np.zeros((ns, ns + 1), dtype=np.uint64)
+    unpack(P, IX, MT)
+    for st in range(ns):
+        TB[ns, st] = B[st]
+        TB[ns + 1, st] = C[st]
+        n = 0
+        for m in range(ns):
+            TB[st, m] = A[st, m]
+            # the nonzero columns of row st of A (zero coefficients are skipped)
+            if m < st and A[st, m] != 0.0:
+                IU[st, n] = m
+                n += 1
+        IU[st, ns] = n
+    return IW, W, MT, SR, ZS, QS, KK, YB, TB, IU
+
+
+@njit
 def run_segment(P, IX, bounds, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mode, out,
                 counters, record_last, probe):
     """Integrate internal steps ``i0 .. i1-1`` (times ``t_start + i*h``) with constant
@@ -173,28 +215,41 @@ def run_segment(P, IX, bounds, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mo
     [n_events, n_rhs_steps, status, n_root_iterations].  The state at the segment end
     is written to the one-row trace ``probe`` (what a controller measures).
     """
-    ns = B.shape[0]
+    segment(workspace(P, IX, A, B, C), P, IX, bounds, uforce, t_start, h, i0, i1, n_sub, y,
+            mode, out, counters, record_last, probe)
+
+
+@njit
+def segment(wk, P, IX, bounds, uforce, t_start, h, i0, i1, n_sub, y, mode, out, counters,
+            record_last, probe):
+    """:func:`run_segment` in the work arrays ``wk`` of :func:`workspace` (a loop of
+    segments allocates and unpacks once): everything but the matrices and the tableau
+    is reset first, so that each segment starts exactly as in fresh arrays."""
+    # views that hold no reference: numba counts every array it passes with an atomic
+    # increment and decrement, and each call below passes a dozen (the caller keeps the
+    # owners alive); a controlled run takes a segment per sample
+    IW, W, MT, SR, ZS, QS, KK, YB, TB, IU = wk
+    IW, W, MT, SR, ZS, QS = borrow(IW), borrow(W), borrow(MT), borrow(SR), borrow(ZS), borrow(QS)
+    KK, YB, TB, IU, P, IX = borrow(KK), borrow(YB), borrow(TB), borrow(IU), borrow(P), borrow(IX)
+    out = Trace(borrow(out.x), borrow(out.v), borrow(out.a), borrow(out.phi),
+                borrow(out.mode), borrow(out.energy), borrow(out.hforce))
+    probe = Trace(borrow(probe.x), borrow(probe.v), borrow(probe.a), borrow(probe.phi),
+                  borrow(probe.mode), borrow(probe.energy), borrow(probe.hforce))
+    ns = TB.shape[1]
     nf = IX[H_NF]
-    npr = IX[H_NP]
     nfr = IX[H_NFR]
     nu = IX[H_NU]
-    nfs = IX[H_NFS]
     nh = IX[H_NH]
     ny = 2 * nf + N_HSTATE * nh + N_ENERGY
-    d = max(max(max(nf, npr), max(nfr, nu)), max(nfs, 1))
-    dz = max(d, N_HSTATE * nh)
-    iMODE, _, iFULL, nIW, oBND, oUF, nW = offsets(IX, ns)
-    IW = np.zeros(nIW, dtype=np.int64)
-    W = np.zeros(nW)
-    MT = np.zeros((N_MATS + 1, d, d))
-    SR = np.zeros((ns + 2, 4, d))
-    ZS = np.zeros((ns + 2, 3, dz))
-    QS = np.zeros((ns + 2, 7, dz))
-    KK = np.zeros((ns + 2, ny))
-    YB = np.zeros((4, ny))
-    TB = np.zeros((ns + 2, ns))
-    IU = np.zeros((ns, ns + 1), dtype=np.uint64)
-    unpack(P, IX, MT)
+    iMODE, _, iFULL, _, oBND, oUF, _ = offsets(IX, ns)
+    IW[:] = 0
+    W[:] = 0.0
+    MT[I_WS] = 0.0
+    SR[:] = 0.0
+    ZS[:] = 0.0
+    QS[:] = 0.0
+    KK[:] = 0.0
+    YB[:] = 0.0
     IW[IW_NS] = ns
     IW[IW_NSUB] = n_sub
     W[W_TSTART] = t_start
@@ -202,7 +257,7 @@ def run_segment(P, IX, bounds, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mo
     IW[IW_SC] = ns + 1
     IW[IW_SE] = ns
     # stage 0 is the right-hand side at the step start when C[0] == 0
-    IW[IW_SFIRST] = 1 if C[0] == 0.0 else 0
+    IW[IW_SFIRST] = 1 if TB[ns + 1, 0] == 0.0 else 0
     for j in range(ny):
         YB[0, j] = y[j]
     for e in range(nfr):
@@ -213,17 +268,7 @@ def run_segment(P, IX, bounds, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mo
     for q in range(nh):  # the state elements' commands follow the forces
         W[oUF + nu + q] = uforce[nu + q]
     for st in range(ns):
-        TB[ns, st] = B[st]
-        TB[ns + 1, st] = C[st]
-        IW[iFULL + st] = 1 if B[st] != 0.0 else 0
-        n = 0
-        for m in range(ns):
-            TB[st, m] = A[st, m]
-            # the nonzero columns of row st of A (zero coefficients are skipped)
-            if m < st and A[st, m] != 0.0:
-                IU[st, n] = m
-                n += 1
-        IU[st, ns] = n
+        IW[iFULL + st] = 1 if TB[ns, st] != 0.0 else 0
     # Settle the modes at the segment start (bounds may have changed), then take
     # whole steps; at each event resolve the modes at the end of the located bracket
     # and go on with the rest of that step.  One call site of resolve_modes.
