@@ -129,3 +129,46 @@ def test_a_non_finite_command_is_the_python_paths_error():
             simulate(net, duration=0.2, controller=bad, controller_path=path)
         msgs.append(str(e.value))
     assert msgs[0] == msgs[1]
+
+
+def _ride_nets(seeds, duration=3.0, car=None):
+    from inerter.excitation import iso8608_road
+
+    car = car or ride.QuarterCar()
+    return car, [ride.quarter_car_network(car, iso8608_road("C", length=1000.0, seed=s)
+                                          .signal(20.0, duration, 1e-3)) for s in seeds]
+
+
+@pytest.mark.parametrize("controller", ["skyhook", "hybrid", "clipped-optimal"])
+def test_batch_of_controlled_rides_is_bitwise_each_single_run(controller):
+    """One road per run and, for skyhook, one gain per run: every run of the compiled batch
+    (all runs side by side on every core) is bitwise its own `simulate`."""
+    from inerter.engine.core import simulate_batch
+
+    car, nets = _ride_nets([3, 4, 5])
+    if controller == "skyhook":
+        ctl = [ride.make_controller("skyhook", car, c_sky=c) for c in (800.0, 2500.0, 6000.0)]
+    else:
+        ctl = [ride.make_controller(controller, car)] * 3
+    batch = simulate_batch(nets, duration=3.0, controller=ctl)
+    singles = [simulate(n, duration=3.0, controller=c) for n, c in zip(nets, ctl)]
+    for b, s in zip(batch, singles):
+        _assert_same(s, b)
+        np.testing.assert_array_equal(b.energy["balance_J"], s.energy["balance_J"])
+    # the runs differ (a different road and gain each): the batch kept them apart
+    assert not np.array_equal(batch[0].x, batch[1].x)
+    assert batch[0].controller_log["desired_force_N"].size == 3000
+
+
+def test_batch_falls_back_to_single_runs_where_laws_differ():
+    """Different law kinds (or a law with no compiled form) in one batch: the general path,
+    one `simulate` after another -- the same runs."""
+    from inerter.engine.core import simulate_batch
+
+    car, nets = _ride_nets([1, 2], duration=1.0)
+    ctl = [ride.make_controller("skyhook", car), ride.make_controller("groundhook", car)]
+    batch = simulate_batch(nets, duration=1.0, controller=ctl)
+    for b, n, c in zip(batch, nets, ctl):
+        _assert_same(simulate(n, duration=1.0, controller=c), b)
+    with pytest.raises(InerterValueError, match="3 controllers for 2 runs"):
+        simulate_batch(nets, duration=1.0, controller=ctl + ctl[:1])

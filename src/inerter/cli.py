@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 
 from ._errors import InerterError
-from .ride import QuarterCar, run_ride
+from .ride import QuarterCar, make_controller, run_ride
 from .structures import MAX_STOREYS, ShearFrame
 from .systems import MR_LAWS as _MR_LAWS
 from .systems import IsolatorSetup, RigSetup, SAIModel, TrackSetup
@@ -865,11 +865,24 @@ def comfort(file, column, time_column, weighting, output):
 @click.option("--seed", type=click.IntRange(min=0), default=_default(run_ride, "seed"), show_default=True, help="Road seed.")
 @click.option("--model", type=click.Choice(["ideal", "nonlinear"]), default="ideal",
               show_default=True, help="SAI model (nonlinear: with a car-scale screw compliance).")
+@click.option("--c-sky", type=float, default=_default(make_controller, "c_sky"),
+              show_default=True, callback=_nonneg,
+              help="Skyhook (and hybrid) gain [N s/m].")
+@click.option("--c-ground", type=float, default=_default(make_controller, "c_ground"),
+              show_default=True, callback=_nonneg,
+              help="Groundhook (and hybrid) gain [N s/m].")
+@click.option("--alpha", type=click.FloatRange(0.0, 1.0),
+              default=_default(make_controller, "alpha"), show_default=True,
+              help="Hybrid blend: alpha skyhook + (1 - alpha) groundhook.")
+@click.option("--target-inertance", type=float,
+              default=_default(make_controller, "target_inertance"), show_default=True,
+              callback=_nonneg, help="--controller inertance: the target b* [kg].")
 @click.option("--current-drive", is_flag=True, help="Command a coil current (prototype coil lag).")
 @click.option("--output", type=click.Path(dir_okay=False), required=True, help="JSON of metrics.")
 @click.option("--timeseries", type=click.Path(dir_okay=False), default=None, help="CSV time series.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None, help="Image of the run.")
-def ride(controller, road_class, speed, duration, seed, model, current_drive, output, timeseries, plot):
+def ride(controller, road_class, speed, duration, seed, model, c_sky, c_ground, alpha,
+         target_inertance, current_drive, output, timeseries, plot):
     """Quarter car with the SAI on an ISO 8608 road: comfort, travel, tyre load, MR power."""
     from .io import dumps_json, save_figure, write_csv, write_text
     from .ride import QuarterCar, run_ride
@@ -882,7 +895,8 @@ def ride(controller, road_class, speed, duration, seed, model, current_drive, ou
     car = QuarterCar().with_model(model)
     drive = car.coil_drive() if current_drive else None
     res = run_ride(car, controller=controller, road_class=road_class, speed=speed,
-                   duration=duration, seed=seed, drive=drive)
+                   duration=duration, seed=seed, drive=drive, c_sky=c_sky, c_ground=c_ground,
+                   alpha=alpha, target_inertance=target_inertance)
     m = res.metrics()
     m.update(road_class=road_class.upper(), speed_m_s=speed, duration_s=duration, seed=seed)
     write_text(dumps_json(m, "the ride's metrics"), output)
@@ -899,53 +913,104 @@ def ride(controller, road_class, speed, duration, seed, model, current_drive, ou
                f"{m['dynamic_tyre_load_rms_N']:.0f} N RMS")
 
 
+_SWEEP_FLAGS = [  # (flag, help): every system's options; which system has which: sweep_systems
+    ("--amplitude", "rig: amplitude [m]"), ("--frequency", "rig: frequency [Hz]"),
+    ("--mr-force", "rig: MR force [N]"), ("--friction", "rig: friction [N]"),
+    ("--current", "rig: current [A] (device chain)"),
+    ("--inertance", "rig, structure: inertance [kg]"),
+    ("--screw-stiffness", "rig: k_s [N/m]"), ("--screw-damping", "rig: c_s [N s/m]"),
+    ("--controller", ("ride: the law (passive, skyhook, skyhook-onoff, groundhook, hybrid, "
+                      "clipped-optimal, inertance, none)")),
+    ("--road-class", "ride: ISO 8608 class A-H"), ("--speed", "ride: speed [m/s]"),
+    ("--c-sky", "ride: skyhook gain [N s/m]"), ("--c-ground", "ride: groundhook gain [N s/m]"),
+    ("--alpha", "ride: hybrid blend (0-1)"),
+    ("--target-inertance", "ride: inertance law's target [kg]"),
+    ("--storeys", "structure: number of storeys (fixed)"),
+    ("--storey", "structure: the device's storey (fixed)"),
+    ("--device", "structure: none, sai or tid"), ("--mass", "structure: floor mass [kg]"),
+    ("--stiffness", "structure: storey stiffness [N/m]"),
+    ("--damping-ratio", "structure: Rayleigh damping ratio"),
+    ("--bound", "structure: SAI Coulomb bound [N]"),
+    ("--tid-stiffness", "structure: TID spring [N/m]"),
+    ("--tid-damping", "structure: TID damper [N s/m]"),
+    ("--pga", "structure: peak ground acceleration of the Kanai-Tajimi motion [m/s^2]"),
+]
+
+
+_SWEEP_CHOICES = ("--controller", "--road-class", "--storeys", "--storey", "--device")
+
+
+def _sweep_options(f):
+    for flag, text in reversed(_SWEEP_FLAGS):
+        f = click.option(flag, flag[2:].replace("-", "_"), default=None,
+                         help=text + ("." if flag in _SWEEP_CHOICES else ": V or LO:HI."))(f)
+    return f
+
+
 @cli.command()
-@click.option("--amplitude", default=None, help="Amplitude [m]: V or LO:HI.")
-@click.option("--frequency", default=None, help="Frequency [Hz]: V or LO:HI.")
-@click.option("--mr-force", "mr_force", default=None, help="MR force [N]: V or LO:HI.")
-@click.option("--friction", default=None, help="Friction [N]: V or LO:HI.")
-@click.option("--current", default=None, help="Current [A] (device chain): V or LO:HI.")
-@click.option("--inertance", default=None, help="Inertance [kg]: V or LO:HI.")
-@click.option("--screw-stiffness", "screw_stiffness", default=None, help="k_s [N/m]: V or LO:HI.")
-@click.option("--screw-damping", "screw_damping", default=None, help="c_s [N s/m]: V or LO:HI.")
-@click.option("--samples", type=int, default=None, help="Number of runs (default 1000).")
-@click.option("--duration", type=float, default=None, help="Simulated time per run [s] (default 10).")
+@click.option("--system", "system_", default=None,
+              help="What to sweep: rig (default), ride or structure.")
+@_sweep_options
+@click.option("--seeds", default=None,
+              help="ride, structure: seeds A:B (inclusive) of the random excitation; every "
+              "sample runs once per seed.")
+@click.option("--model", default=None, help="rig: nonlinear (default) or ideal; ride: ideal "
+              "(default) or nonlinear.")
+@click.option("--samples", type=int, default=None,
+              help="Number of design samples (default 1000 with a range, else 1).")
+@click.option("--duration", type=float, default=None,
+              help="Simulated time per run [s] (default: rig 10, ride 60, structure 20).")
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the design (default 1).")
 @click.option("--design", type=click.Choice(["random", "lhs", "sobol", "grid"]), default=None,
               help="Design of experiments (default random).")
-@click.option("--chunk-size", type=int, default=None, help="Runs per task (default 10000).")
+@click.option("--chunk-size", type=int, default=None,
+              help="Runs per task (default: rig 10000, ride and structure 64).")
 @click.option("--scheduler", default=None, help="Dask scheduler address tcp://HOST:PORT.")
 @click.option("--config", type=click.Path(dir_okay=False), default=None,
               help="TOML file with a [sweep] table saying the same as the flags.")
 @click.option("--output", type=click.Path(dir_okay=False), default=None,
               help="sweep.csv or sweep.nc (netCDF with parameters as coordinates).")
-def sweep(config, output, scheduler, **flags):
-    """Sweep or Monte-Carlo the rig; results over the last full cycle of every run.
+def sweep(config, output, scheduler, system_, **flags):
+    """Sweep or Monte-Carlo a system: the rig (default), the quarter car or the frame.
 
-    Each row: the sampled parameters (amplitude_m, frequency_Hz, mr_force_N, ...) and
-    peak_force_N, rms_force_N, dissipated_energy_J, equivalent_inertance_kg, status.
+    Rig rows: the sampled parameters (amplitude_m, frequency_Hz, mr_force_N, ...) and
+    peak_force_N, rms_force_N, dissipated_energy_J, equivalent_inertance_kg, status,
+    over the last full cycle of every run.  Ride rows (--system ride --seeds 1:200):
+    seed, the sampled options and the metrics of `inerter ride`
+    (weighted_body_acceleration_rms_m_s2, suspension_travel_rms_m,
+    dynamic_tyre_load_rms_N, mean_mr_power_W, ...).  Structure rows: seed, options, and
+    the controlled metrics of `inerter structure` per storey (peak_drift_m_1, ...).
     A killed sweep resumes from OUTPUT.parts/ when run again with the same arguments.
     """
     from rich.progress import Progress
 
-    from .sweep import PARAMETERS, SweepSpec, load_config, run_sweep
+    from .sweep import SweepSpec, load_config, run_sweep
+    from .sweep_systems import system
 
     cfg = load_config(config) if config else {}
     for k, v in flags.items():
         if v is not None:
             cfg[k] = v
+    if system_ is not None:
+        cfg["system"] = system_
     output = output or cfg.pop("output", None)
     cfg.pop("output", None)
     scheduler = scheduler or cfg.pop("scheduler", None)
     cfg.pop("scheduler", None)
+    sys_ = system(str(cfg.pop("system", "rig")))
+    spec_keys = {"samples", "duration", "seed", "design", "chunk_size", "model", "seeds"}
+    ranges, fixed = {}, {}
+    for k in [k for k in cfg if k not in spec_keys]:
+        o = sys_.options.get(k)
+        (fixed if o is not None and not o.rangeable else ranges)[k] = cfg.pop(k)
+    spec = SweepSpec(ranges=ranges, fixed=fixed, system=sys_.name, **cfg)
     if not output:
         raise click.UsageError("give --output (or output in the [sweep] table).")
-    ranges = {k: cfg.pop(k) for k in list(cfg) if k in PARAMETERS}
-    if not ranges:
-        raise click.UsageError("nothing to sweep: give at least one parameter range.")
-    spec = SweepSpec(ranges=ranges, **cfg)
+    if not ranges and spec.seeds is None:
+        raise click.UsageError("nothing to sweep: give at least one parameter range" +
+                               (" or --seeds." if sys_.seeded else "."))
     with Progress(transient=True) as prog:
-        task = prog.add_task("sweep", total=None)
+        task = prog.add_task(f"{sys_.name} sweep", total=None)
         df = run_sweep(spec, output, scheduler=scheduler,
                        progress=lambda d, n: prog.update(task, completed=d, total=n))
     click.echo(f"wrote {output}: {len(df)} runs in {df.attrs['wall_time_s']:.1f} s, "

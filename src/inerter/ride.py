@@ -28,7 +28,7 @@ from .network import Network
 from .systems import SAIModel, coulomb_sai, sai_network
 
 __all__ = ["CONTROLLERS", "QuarterCar", "quarter_car_network", "lqr_gain", "make_controller",
-           "RideResult", "run_ride"]
+           "RideResult", "run_ride", "run_rides"]
 
 CONTROLLERS = ("none", "passive", "skyhook", "skyhook-onoff", "groundhook", "hybrid",
                "clipped-optimal", "inertance")
@@ -263,22 +263,13 @@ class RideResult:
         })
 
 
-def run_ride(car: QuarterCar | None = None, *, controller: str = "passive", road_class: str = "C",
-             speed: float = 20.0, duration: float = 60.0, seed: int = 1, dt: float = 1e-3,
-             transient: float = 2.0, road=None, **law) -> RideResult:
-    """Drive the quarter car over an ISO 8608 road (or ``road``: a RoadProfile, or a
-    ready displacement Signal of time).
-
-    ``controller="none"`` removes the SAI (conventional suspension); ``"passive"`` is
-    the SAI at 0 A.  Metrics exclude the first ``transient`` seconds.
-    """
+def _ride_case(car, controller, road_class, speed, duration, seed, dt, road, law):
+    """The car, network and controller of one ride (see :func:`run_ride`)."""
     car = car or QuarterCar()
     if controller == "none":
         car = replace(car, sai=None)
     if not speed > 0:
         raise InerterValueError(f"`speed` must be positive, got {speed!r}.")
-    if not transient >= 0:
-        raise InerterValueError(f"`transient` must be >= 0, got {transient!r}.")
     from .excitation import Signal
 
     if isinstance(road, Signal):
@@ -290,5 +281,55 @@ def run_ride(car: QuarterCar | None = None, *, controller: str = "passive", road
             road_class, length=max(1000.0, speed * duration), seed=seed)
         sig = prof.signal(speed, duration, dt)
     ctrl = make_controller(controller, car, **law)
-    res = simulate(quarter_car_network(car, sig), duration=duration, dt=dt, controller=ctrl)
+    return car, quarter_car_network(car, sig), ctrl
+
+
+def run_ride(car: QuarterCar | None = None, *, controller: str = "passive", road_class: str = "C",
+             speed: float = 20.0, duration: float = 60.0, seed: int = 1, dt: float = 1e-3,
+             transient: float = 2.0, road=None, **law) -> RideResult:
+    """Drive the quarter car over an ISO 8608 road (or ``road``: a RoadProfile, or a
+    ready displacement Signal of time).
+
+    ``controller="none"`` removes the SAI (conventional suspension); ``"passive"`` is
+    the SAI at 0 A.  Metrics exclude the first ``transient`` seconds.  ``law``: the
+    keywords of :func:`make_controller` (``c_sky``, ``c_ground``, ``alpha``,
+    ``target_inertance``, ``sample_period``, ``drive``).
+    """
+    if not transient >= 0:
+        raise InerterValueError(f"`transient` must be >= 0, got {transient!r}.")
+    car, net, ctrl = _ride_case(car, controller, road_class, speed, duration, seed, dt, road, law)
+    res = simulate(net, duration=duration, dt=dt, controller=ctrl)
     return RideResult(car, controller, res, transient)
+
+
+def run_rides(rides, *, controller: str = "passive", road_class: str = "C",
+              duration: float = 60.0, dt: float = 1e-3, transient: float = 2.0) -> list:
+    """Many rides in one compiled call: all side by side on every core, each result the
+    very :func:`run_ride` of its arguments (bitwise: the same compiled runs).
+
+    ``rides``: one mapping per ride of :func:`run_ride`'s per-ride keywords -- ``car``
+    (a :class:`QuarterCar`), ``seed``, ``speed``, ``road`` and the law's (``c_sky``,
+    ``c_ground``, ``alpha``, ``target_inertance``, ...).  Returns the
+    :class:`RideResult` of each, in order; a failed run has a failed ``status``.
+
+    ``run_rides([{"seed": s} for s in range(1, 201)], controller="skyhook")`` is a
+    controller's comfort over 200 roads.
+    """
+    from .engine.core import simulate_batch
+
+    if not transient >= 0:
+        raise InerterValueError(f"`transient` must be >= 0, got {transient!r}.")
+    cars, nets, ctrls = [], [], []
+    for kw in rides:
+        kw = dict(kw)
+        car, net, ctrl = _ride_case(kw.pop("car", None), controller, road_class,
+                                    kw.pop("speed", 20.0), duration, kw.pop("seed", 1), dt,
+                                    kw.pop("road", None), kw)
+        cars.append(car)
+        nets.append(net)
+        ctrls.append(ctrl)
+    if not nets:
+        return []
+    res = simulate_batch(nets, duration=duration, dt=dt,
+                         controller=None if ctrls[0] is None else ctrls)
+    return [RideResult(c, controller, r, transient) for c, r in zip(cars, res)]

@@ -22,7 +22,8 @@ from .network import GROUND, Network
 from .systems import SAIModel, coulomb_sai, sai_network
 
 __all__ = ["ShearFrame", "GroundMotion", "read_ground_motion", "kanai_tajimi", "el_centro",
-           "frame_network", "FrameResult", "run_frame", "frame_lqr_gain", "three_storey_mr_frame"]
+           "frame_network", "FrameResult", "run_frame", "run_frames", "frame_lqr_gain",
+           "three_storey_mr_frame"]
 
 
 @dataclass(frozen=True)
@@ -387,13 +388,39 @@ def run_frame(frame: ShearFrame, motion: GroundMotion, *, duration: float | None
     ``controller`` (e.g. :class:`~inerter.controllers.ClippedVoltage` for ``device="mr"``)
     in the loop at its sample rate.  ``substeps`` per output step ``dt``: by default
     :func:`mr_substeps` (1 without an MR damper)."""
+    net, kw = _frame_case(frame, motion, duration, dt, substeps)
+    return FrameResult(frame, motion, simulate(net, controller=controller, **kw))
+
+
+def _frame_case(frame, motion, duration, dt, substeps):
+    """The network of a frame's run and :func:`simulate`'s grid keywords."""
     dur = duration if duration is not None else math.floor(motion.duration / dt) * dt
-    t0 = float(motion.time[0])
     if substeps is None:
         substeps = mr_substeps(frame, motion, dt)
-    res = simulate(frame_network(frame, motion), duration=round(dur, 9), dt=dt, t0=t0,
-                   substeps=substeps, controller=controller)
-    return FrameResult(frame, motion, res)
+    return frame_network(frame, motion), {"duration": round(dur, 9), "dt": dt,
+                                          "t0": float(motion.time[0]), "substeps": substeps}
+
+
+def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
+    """Many frames, each under its ground motion (``cases``: ``(frame, motion)`` pairs
+    of one structure: the same storeys and device, any values), side by side on every
+    core in one compiled call; each result is the :func:`run_frame` of its pair (the
+    same compiled run).  The runs share the grid of the first pair: each motion must
+    start at the same time and hold as many whole steps ``dt``.  ``controller``: one for
+    every run, or one per run."""
+    from .engine.core import simulate_batch
+
+    cases = list(cases)
+    if not cases:
+        return []
+    runs = [_frame_case(f, m, None, dt, None) for f, m in cases]
+    kw = runs[0][1]
+    for k, (_, other) in enumerate(runs):
+        if other != kw:
+            raise InerterValueError(f"`cases[{k}]`: its run {other} differs from the first "
+                                    f"one's {kw} (same start, length and substeps needed).")
+    res = simulate_batch([net for net, _ in runs], controller=controller, **kw)
+    return [FrameResult(f, m, r) for (f, m), r in zip(cases, res)]
 
 
 def frame_lqr_gain(frame: ShearFrame, *, drift_weight: float = 1.0, force_weight: float = 1e-8

@@ -1,7 +1,9 @@
-"""Parameter sweeps and Monte Carlo of the rig, in process or on a Dask cluster.
+"""Parameter sweeps and Monte Carlo of every system, in process or on a Dask cluster.
 
 A sweep samples named parameters over ranges (a design of experiments: uniform random,
-Latin hypercube, Sobol, or a full grid, with scipy.stats.qmc), runs the rig for each
+Latin hypercube, Sobol, or a full grid, with scipy.stats.qmc) and, for the systems with a
+random excitation (``ride``, ``structure``: :mod:`inerter.sweep_systems`), runs every
+sample once per seed.  The rig (``system="rig"``, the default) runs each
 sample with the batched exact kernel (:func:`inerter.engine.core.steady_cycle`, runs
 side by side in vectorised lanes on every core, no time series kept), and keeps per run
 the steady-state results over the last full excitation cycle, integrated on the exact
@@ -18,7 +20,7 @@ import hashlib
 import json
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +29,8 @@ from ._errors import InerterValueError
 from .device import PROTOTYPE
 from .io import after_commit, atomic_path, write_csv
 
-__all__ = ["PARAMETERS", "RESULTS", "SweepSpec", "parse_range", "samples", "run_chunk",
-           "run_sweep", "load_config"]
+__all__ = ["PARAMETERS", "RESULTS", "SweepSpec", "parse_range", "parse_seeds", "samples",
+           "run_chunk", "run_sweep", "load_config"]
 
 #: Sweepable parameters: name -> (column name, unit, default value).
 PARAMETERS = {
@@ -77,43 +79,121 @@ def parse_range(name: str, text) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """What to sweep.  ``ranges`` maps parameter names to ``(lo, hi)``."""
+    """What to sweep.
 
-    ranges: dict
-    samples: int = 1000
-    duration: float = 10.0
+    ``system``: ``"rig"`` (default), ``"ride"`` or ``"structure"``
+    (:mod:`inerter.sweep_systems`).  ``ranges`` maps the system's numeric options to
+    ``(lo, hi)`` or ``"lo:hi"`` (a single value: fixed); ``fixed`` its choices and whole
+    numbers (``{"controller": "skyhook", "road_class": "C"}``).  ``seeds``: ``(first,
+    last)`` inclusive, one random excitation per seed (roads, ground motions): every
+    sample of the design is run once per seed, row ``i`` being sample ``i // n_seeds``
+    and seed ``first + i % n_seeds``.  ``samples`` defaults to 1000 where something is
+    ranged and 1 otherwise; ``duration``, ``chunk_size`` and ``model`` to the system's
+    own.
+    """
+
+    ranges: dict = field(default_factory=dict)
+    samples: int | None = None
+    duration: float | None = None
     seed: int = 1
     design: str = "random"
     dt: float = 1e-3
-    chunk_size: int = 10000
-    model: str = "nonlinear"
+    chunk_size: int | None = None
+    model: str | None = None
+    system: str = "rig"
+    fixed: dict = field(default_factory=dict)
+    seeds: tuple | None = None
 
     def __post_init__(self):
-        unknown = sorted(set(self.ranges) - set(PARAMETERS))
-        if unknown:
-            raise InerterValueError(f"unknown sweep parameter(s) {unknown}; known: {sorted(PARAMETERS)}.")
-        if "current" in self.ranges and "mr_force" in self.ranges:
+        from .sweep_systems import resolve, system
+
+        sys_ = system(self.system)
+        if not isinstance(self.ranges, dict) or not isinstance(self.fixed, dict):
+            raise InerterValueError("`ranges` and `fixed` must be mappings of option -> value.")
+        ranges, fixed = resolve(self.system, self.ranges, self.fixed)
+        if "current" in ranges and "mr_force" in ranges:
             raise InerterValueError("sweep either `current` or `mr_force`, not both.")
+        varied = [k for k, (lo, hi) in ranges.items() if hi > lo]
+        if self.samples is None:
+            object.__setattr__(self, "samples", 1000 if varied else 1)
         if not isinstance(self.samples, (int, np.integer)) or self.samples <= 0:
             raise InerterValueError(f"`samples` must be a positive integer, got {self.samples!r}.")
         if self.design not in DESIGNS:
             raise InerterValueError(f"`design` must be one of {DESIGNS}, got {self.design!r}.")
-        if not (math.isfinite(self.duration) and self.duration > 0):
+        if self.duration is None:
+            object.__setattr__(self, "duration", sys_.duration)
+        if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration)
+                and self.duration > 0):
             raise InerterValueError(f"`duration` must be finite and positive, got "
                                     f"{self.duration!r}.")
         if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
             raise InerterValueError(f"`seed` must be an integer >= 0, got {self.seed!r}.")
+        if self.chunk_size is None:
+            object.__setattr__(self, "chunk_size", sys_.chunk_size)
         if not (isinstance(self.chunk_size, (int, np.integer)) and self.chunk_size > 0):
             raise InerterValueError(f"`chunk_size` must be a positive integer, got {self.chunk_size!r}.")
-        fixed = {k: parse_range(k, v) for k, v in self.ranges.items()}
-        object.__setattr__(self, "ranges", fixed)
-        if "frequency" in fixed and self.duration * fixed["frequency"][0] < 1.0:
+        if self.model is None:
+            object.__setattr__(self, "model", sys_.models[0] if sys_.models else "ideal")
+        elif sys_.models and self.model not in sys_.models:
+            raise InerterValueError(f"`model` must be one of {', '.join(sys_.models)} for "
+                                    f"--system {self.system}, got {self.model!r}.")
+        elif not sys_.models:
+            raise InerterValueError(f"--system {self.system} has no `model` option.")
+        if self.seeds is not None:
+            if not sys_.seeded:
+                raise InerterValueError(f"--system {self.system} has no random excitation: "
+                                        "`seeds` is for ride and structure.")
+            object.__setattr__(self, "seeds", parse_seeds(self.seeds))
+        object.__setattr__(self, "ranges", ranges)
+        object.__setattr__(self, "fixed", fixed)
+        if "frequency" in ranges and self.duration * ranges["frequency"][0] < 1.0:
             raise InerterValueError("`duration` must hold at least one cycle of the lowest frequency.")
+        if self.system == "ride" and self.duration < 3.0:
+            raise InerterValueError(f"`duration` ({self.duration:g} s) must be at least 3 s: "
+                                    "a ride's metrics leave out its first 2 s.")
+        if self.system == "structure":
+            from .sweep_systems import check_structure
+
+            check_structure(self)
+
+    @property
+    def n_seeds(self) -> int:
+        return 1 if self.seeds is None else self.seeds[1] - self.seeds[0] + 1
+
+    @property
+    def n_rows(self) -> int:
+        """Rows of the sweep: every sample once per seed."""
+        return self.samples * self.n_seeds
 
     def fingerprint(self) -> str:
         d = asdict(self)
         d.pop("chunk_size")
-        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+        for k, default in (("system", "rig"), ("fixed", {}), ("seeds", None)):
+            if d[k] == default:  # (a rig sweep's print as it was before systems)
+                d.pop(k)
+        return hashlib.sha256(json.dumps(d, sort_keys=True, default=list).encode()).hexdigest()[:16]
+
+
+def parse_seeds(text) -> tuple[int, int]:
+    """``"A:B"`` (A to B inclusive), ``"A"`` or ``(A, B)``: the seeds of a sweep."""
+    if isinstance(text, (tuple, list)) and len(text) == 2:
+        parts = [str(v) for v in text]
+    else:
+        parts = str(text).split(":")
+    try:
+        vals = [int(p) for p in parts]
+    except ValueError:
+        vals = []
+    if len(vals) == 1:
+        vals = vals * 2
+    if len(vals) != 2:
+        raise InerterValueError(f"`seeds` must be A:B (whole numbers, A to B inclusive), got "
+                                f"{text!r}.")
+    a, b = vals
+    if a < 0 or b < a:
+        raise InerterValueError(f"`seeds` {text!r} is an empty or reversed range (A:B with "
+                                "0 <= A <= B).")
+    return a, b
 
 
 def samples(spec: SweepSpec) -> dict:
@@ -200,10 +280,38 @@ def _cached_samples(spec: SweepSpec) -> dict:
 
 
 def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = None) -> dict:
-    """Run samples ``start .. stop-1`` of the sweep; returns the result columns.
+    """Run rows ``start .. stop-1`` of the sweep; returns the result columns.
 
     ``threads``: compiled threads to use (on a Dask worker: its own thread count, so that
-    workers sharing a machine do not oversubscribe its cores).
+    workers sharing a machine do not oversubscribe its cores).  Row ``i`` is sample
+    ``i // n_seeds`` of the design with seed ``seeds[0] + i % n_seeds``; each system
+    runs its rows as :mod:`inerter.sweep_systems` says.
+    """
+    from .sweep_systems import system
+
+    if threads:
+        from .engine._jit import JIT_ENABLED
+
+        if JIT_ENABLED:
+            import numba
+
+            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    sys_ = system(spec.system)
+    n = stop - start
+    if n <= 0:
+        return {k: np.zeros(0) for k in sys_.result_columns(spec)}
+    allv = _cached_samples(spec)
+    rows = np.arange(start, stop)
+    which = rows // spec.n_seeds
+    vals = {k: v[which] for k, v in allv.items()}
+    seeds = None if spec.seeds is None else spec.seeds[0] + rows % spec.n_seeds
+    if seeds is None and sys_.seeded:  # (a seeded system without --seeds: the seed 1)
+        seeds = np.ones(n, dtype=np.int64)
+    return sys_.run(spec, vals, seeds, n)
+
+
+def run_rig_rows(spec: SweepSpec, vals: dict, seeds, n: int) -> dict:
+    """The rig's rows (``vals``: sampled values per row).
 
     The nonlinear model goes through :func:`inerter.engine.core.steady_cycle` (the
     batched exact kernel, results integrated exactly over the last cycle): one packed
@@ -213,19 +321,6 @@ def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = N
     """
     from .engine.core import simulate_batch, steady_cycle
     from .systems import RigSetup, rig_network
-
-    if threads:
-        from .engine._jit import JIT_ENABLED
-
-        if JIT_ENABLED:
-            import numba
-
-            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    allv = _cached_samples(spec)
-    vals = {k: v[start:stop] for k, v in allv.items()}
-    n = stop - start
-    if n <= 0:
-        return {k: np.zeros(0) for k in RESULTS}
 
     def col(name):
         if name in vals:
@@ -260,7 +355,8 @@ def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = N
 
 
 def _chunks(spec):
-    return [(s, min(spec.samples, s + spec.chunk_size)) for s in range(0, spec.samples, spec.chunk_size)]
+    n = spec.n_rows
+    return [(s, min(n, s + spec.chunk_size)) for s in range(0, n, spec.chunk_size)]
 
 
 def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress=None):
@@ -275,17 +371,21 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
     if out.suffix.lower() not in (".csv", ".nc"):
         raise InerterValueError(f"output {str(out)!r} must end in .csv or .nc.")
     from ._limits import check_memory, check_steps
+    from .sweep_systems import system
 
+    sys_ = system(spec.system)
+    results = sys_.result_columns(spec)
+    n_rows = spec.n_rows
     per_run = spec.duration / spec.dt
-    check_steps(per_run * (spec.chunk_size if scheduler else spec.samples),
-                f"a sweep of {spec.samples} runs of {spec.duration:g} s" if not scheduler else
+    check_steps(per_run * (spec.chunk_size if scheduler else n_rows),
+                f"a sweep of {n_rows} runs of {spec.duration:g} s" if not scheduler else
                 f"a chunk of {spec.chunk_size} runs of {spec.duration:g} s",
                 "fewer samples or a shorter duration" + ("" if scheduler else
                                                          ", or a Dask cluster (--scheduler)"))
 
     # the assembled table: every sample's parameters and results, about three copies
-    check_memory(3.0 * 8.0 * spec.samples * (len(RESULTS) + len(PARAMETERS) + 1),
-                 f"a sweep of {spec.samples} samples",
+    check_memory(3.0 * 8.0 * n_rows * (len(results) + len(sys_.options) + 2),
+                 f"a sweep of {n_rows} rows",
                  "split it into several sweeps (each its own --output), or run the chunks "
                  "on a Dask cluster and keep the parts")
     parts = out.with_name(out.name + ".parts")
@@ -341,20 +441,26 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
             if progress:
                 progress(done, len(chunks))
     wall = time.perf_counter() - t0
-    # assemble in sample order
-    res = {k: [] for k in RESULTS}
+    # assemble in row order
+    res = {k: [] for k in results}
     for a, _ in chunks:
         with np.load(parts / f"chunk_{a:09d}.npz") as z:
-            for k in RESULTS:
+            for k in results:
                 res[k].append(z[k])
     vals = samples(spec)
-    cols = {PARAMETERS[n][0]: vals[n] for n in sorted(vals)}
-    df = pd.DataFrame({"sample": np.arange(spec.samples), **cols,
-                       **{k: np.concatenate(v) for k, v in res.items()}})
+    rows = np.arange(n_rows)
+    which = rows // spec.n_seeds
+    cols = {sys_.options[n].column: vals[n][which] for n in sorted(vals)}
+    lead = {"sample": which}
+    if spec.seeds is not None:
+        lead["seed"] = spec.seeds[0] + rows % spec.n_seeds
+    if out.suffix.lower() == ".csv":  # (the fixed choices too: the file says what it ran)
+        cols.update({sys_.options[k].column: [v] * n_rows for k, v in sorted(spec.fixed.items())})
+    df = pd.DataFrame({**lead, **cols, **{k: np.concatenate(v) for k, v in res.items()}})
     if out.suffix.lower() == ".csv":
         write_csv(df, out, float_format="%.10g")
     else:
-        _write_netcdf(df, spec, out)
+        _write_netcdf(df, spec, out, results)
     def drop_parts():  # once the result is in place
         for f in parts.iterdir():
             f.unlink()
@@ -365,17 +471,30 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
     return df
 
 
-def _write_netcdf(df, spec, path):
+def _write_netcdf(df, spec, path, results):
+    """The sweep as netCDF: results as variables with units, the sampled options (and the
+    sample and seed of each row) as coordinates, the fixed choices as attributes.  A rig
+    sweep's dimension is ``sample``; a seeded system's ``row``."""
     import xarray as xr
 
+    from .sweep_systems import system
+
+    sys_ = system(spec.system)
+    dim = "sample" if spec.seeds is None else "row"
+    coords = {dim: df["sample"].to_numpy() if dim == "sample" else np.arange(len(df))}
+    if dim == "row":
+        coords["sample"] = (dim, df["sample"].to_numpy())
+        coords["seed"] = (dim, df["seed"].to_numpy())
+    for n in sorted(spec.ranges):
+        o = sys_.options[n]
+        coords[o.column] = (dim, df[o.column].to_numpy(), {"units": o.unit})
     ds = xr.Dataset(
-        {k: ("sample", df[k].to_numpy(), {"units": u}) for k, u in RESULTS.items()},
-        coords={"sample": df["sample"].to_numpy(),
-                **{PARAMETERS[n][0]: ("sample", df[PARAMETERS[n][0]].to_numpy(),
-                                      {"units": PARAMETERS[n][1]}) for n in sorted(spec.ranges)}},
-        attrs={"title": "inerter rig sweep", "design": spec.design, "seed": spec.seed,
-               "duration_s": spec.duration, "model": spec.model,
-               "results": "over the last full excitation cycle"},
+        {k: (dim, df[k].to_numpy(), {"units": u}) for k, u in results.items()},
+        coords=coords,
+        attrs={"title": f"inerter {spec.system} sweep", "system": spec.system,
+               "design": spec.design, "seed": spec.seed, "duration_s": spec.duration,
+               "model": spec.model, "results": sys_.what,
+               **{sys_.options[k].column: v for k, v in sorted(spec.fixed.items())}},
     )
     with atomic_path(path, suffix=".nc") as tmp:
         ds.to_netcdf(tmp, engine="scipy")
@@ -396,8 +515,12 @@ def load_config(path) -> dict:
         extra = sorted(set(data) - {"sweep"})
         raise InerterValueError(f"{p}: expected one [sweep] table" + (f", found {extra}" if extra else "") + ".")
     sw = dict(data["sweep"])
-    allowed = set(PARAMETERS) | {"samples", "duration", "seed", "design", "scheduler", "output",
-                                 "chunk_size", "model"}
+    from .sweep_systems import systems
+
+    allowed = {"samples", "duration", "seed", "design", "scheduler", "output", "chunk_size",
+               "model", "system", "seeds"}
+    for sys_ in systems().values():  # (whether the system has it: SweepSpec says)
+        allowed |= set(sys_.options)
     unknown = sorted(set(sw) - allowed)
     if unknown:
         raise InerterValueError(f"{p}: unknown key(s) in [sweep]: {unknown}.")

@@ -34,9 +34,10 @@ import numpy as np
 
 from ._exact.layout import borrowed
 from ._exact.run import run_segment as exact_segment
-from ._jit import borrow, njit
+from ._jit import borrow, njit, prange
 from ._layout import STATUS_NONFINITE, STATUS_ZENO, Trace
 from ._rk.run import segment as rk_segment
+from ._rk.run import workspace as rk_workspace
 from ._sources import N_SRC_PAR, _src_eval
 
 LAW_TRACKING, LAW_SKYHOOK, LAW_SKYHOOK_ON_OFF, LAW_GROUNDHOOK, LAW_HYBRID = range(5)
@@ -281,3 +282,30 @@ def run_rk(wk, P, IX, h, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode
             break
         i0 = i1
     return s, -1
+
+
+@njit(parallel=True)
+def run_rk_batch(P2, IX2, A, B, C, h, kb2, bounds2, uforce2, t_start, n_steps, n_sub, m, y2,
+                 mode2, out3, counters2, probe3, law, lp2, li, src_kind, src_par2, table2,
+                 group_of, nu, BOUNDS3, UHIST3, LOG3, xd2, vd2, ad2, done2):
+    """Many runs of one structure under one law kind, each with its own parameters
+    (``lp2[r]``), its own packed data and sources (``P2[r]``, ``src_par2[r]``,
+    ``table2[r]``: e.g. a road per seed), one per thread slot: row ``r`` of every
+    ``*2``/``*3`` argument is run ``r``.  Each run is :func:`run_rk` on its own work arrays,
+    called with the types of a single run (so with its compiled code: the same numbers).
+    ``done2[r]`` receives what :func:`run_rk` returns (samples taken, bad element)."""
+    nb = y2.shape[0]
+    for r in prange(nb):
+        P = P2[r]
+        IX = IX2[r]
+        wk = rk_workspace(P, IX, A, B, C)
+        s, bad = run_rk(wk, P, IX, h, kb2[r], bounds2[r], uforce2[r], t_start, n_steps, n_sub,
+                        m, y2[r], mode2[r],
+                        Trace(out3.x[r], out3.v[r], out3.a[r], out3.phi[r], out3.mode[r],
+                              out3.energy[r], out3.hforce[r]), counters2[r],
+                        Trace(probe3.x[r], probe3.v[r], probe3.a[r], probe3.phi[r],
+                              probe3.mode[r], probe3.energy[r], probe3.hforce[r]),
+                        law, lp2[r], li, src_kind, src_par2[r], table2[r], group_of, nu,
+                        BOUNDS3[r], UHIST3[r], LOG3[r], xd2[r], vd2[r], ad2[r])
+        done2[r, 0] = s
+        done2[r, 1] = bad

@@ -183,11 +183,7 @@ def simulate(
             kb, bounds, uforce, t0, n_steps_total, substeps, m, y, mode, out, counters, probe,
             law.kind, law.params, law.index, sys.src_kind, sys.src_par.ravel(), sys.table,
             sys.group_of, len(sys.actuators), BOUNDS, UHIST, rows, xd, vd, ad)
-        if bad >= 0:
-            name, val = ((sys.friction[bad], bounds[bad]) if bad < len(bounds) else
-                         (sys.actuators[bad - len(bounds)], uforce[bad - len(bounds)]))
-            raise InerterValueError(f"controller set {name!r} to a non-finite value "
-                                    f"{float(val)!r}.")
+        _check_command(sys, bad, bounds, uforce)
         log = law.log(rows[:n_samples], t0 + h * (m * np.arange(n_samples)))
         segments = ()
     for i0, i1 in segments:
@@ -232,6 +228,16 @@ def simulate(
     return res
 
 
+def _check_command(sys, bad: int, bounds, uforce) -> None:
+    """The one-line error where a compiled law set element ``bad`` (a friction bound,
+    then a controlled input; -1: none) to a non-finite value."""
+    if bad < 0:
+        return
+    name, val = ((sys.friction[bad], bounds[bad]) if bad < len(bounds) else
+                 (sys.actuators[bad - len(bounds)], uforce[bad - len(bounds)]))
+    raise InerterValueError(f"controller set {name!r} to a non-finite value {float(val)!r}.")
+
+
 def _input_hint(sys) -> str:
     """The network's most extreme inputs, named (a value beyond 1e12 or below 1e-12 in SI
     units: a mass, an element's parameter or an excitation's amplitude): what to look at
@@ -268,13 +274,33 @@ def simulate_batch(
     solver: Solver | str = "auto",
     method: str | None = None,
     t0: float = 0.0,
+    controller=None,
 ) -> list[SimulationResult]:
     """Run many networks of one structure in one compiled, multi-threaded call.
 
     All ``systems`` must have the same nodes, elements and source kinds (only parameter
-    values differ).  Each result equals the corresponding :func:`simulate` run to
-    round-off; failures are reported per run in ``status``, never raised.  ``solver``
-    and ``method`` as in :func:`simulate`.
+    values differ: e.g. one road or ground motion per run).  Each result equals the
+    corresponding :func:`simulate` run to round-off; failures are reported per run in
+    ``status``, never raised.  ``solver`` and ``method`` as in :func:`simulate`.
+
+    ``controller``: one controller for every run, or a sequence of them (one per run,
+    e.g. a gain per run).  Built-in laws of one kind and sample period run compiled
+    inside the Runge-Kutta kernel, all runs side by side on every core, and each result
+    is then bitwise its :func:`simulate` run (``controller_path="auto"``); other
+    controllers, or the exact solver, run one :func:`simulate` after another.
+
+    Examples
+    --------
+    Skyhook on three roads, one seed each:
+
+    >>> from inerter.ride import QuarterCar, make_controller, quarter_car_network
+    >>> from inerter.excitation import iso8608_road
+    >>> car = QuarterCar()
+    >>> nets = [quarter_car_network(car, iso8608_road("C", length=200.0, seed=s)
+    ...                             .signal(20.0, 2.0, 1e-3)) for s in (1, 2, 3)]
+    >>> runs = simulate_batch(nets, duration=2.0, controller=make_controller("skyhook", car))
+    >>> [int(r.status) for r in runs]
+    [0, 0, 0]
     """
     if isinstance(systems, (Network, CompiledSystem)):
         raise InerterValueError("`simulate_batch` takes a sequence of networks (one per run).")
@@ -285,6 +311,9 @@ def simulate_batch(
         check_nyquist(s.network, dt)
     check_trace(n_out, dt, duration, ref, packed.n_runs)
     solver_ = _solver(solver, method, ref)
+    if controller is not None:
+        return _controlled_batch(packed, controller, solver_, n_out, h, dt, substeps, t0,
+                                 duration)
     nb, nf, ng = packed.n_runs, ref.n_free, ref.n_groups
     y2, mode2 = packed.initial(t0)
     out3 = empty_trace(n_out + 1, nf, ng, lead=(nb,), nh=ref.n_hysteretic)
@@ -301,6 +330,64 @@ def simulate_batch(
         UHIST = np.broadcast_to(s.inputs, (n_out + 1, s.inputs.size)).copy()
         results.append(finish(s, t, Trace(*(a[r] for a in out3)), BOUNDS, UHIST,
                               counters[r], wall))
+    return results
+
+
+def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substeps, t0,
+                      duration) -> list[SimulationResult]:
+    """:func:`simulate_batch` under controllers (see there)."""
+    nb = packed.n_runs
+    ctrls = (list(controller) if isinstance(controller, (list, tuple)) else [controller] * nb)
+    if len(ctrls) != nb:
+        raise InerterValueError(f"`controller`: {len(ctrls)} controllers for {nb} runs.")
+    laws = [kernel_law(c, s) for c, s in zip(ctrls, packed.systems)]
+    run = solver_.controlled_batch(packed, h)
+    first = laws[0]
+    periods = {getattr(c, "sample_period", None) for c in ctrls}
+    same = first is not None and len(periods) == 1 and all(
+        law is not None and law.kind == first.kind and law.log_names == first.log_names
+        and law.params.shape == first.params.shape and np.array_equal(law.index, first.index)
+        for law in laws)
+    if run is None or not same:  # the general path: one run after another
+        return [simulate(s, duration=duration, dt=dt, substeps=substeps, solver=solver_,
+                         t0=t0, controller=c, raise_on_failure=False)
+                for s, c in zip(packed.systems, ctrls)]
+    ref = packed.ref
+    n_steps = n_out * substeps
+    segments = sample_segments(ctrls[0], h, n_steps)
+    m = segments[0][1] - segments[0][0]
+    nf, ng, nh = ref.n_free, ref.n_groups, ref.n_hysteretic
+    y2, mode2 = packed.initial(t0)
+    out3 = empty_trace(n_out + 1, nf, ng, lead=(nb,), nh=nh)
+    probe3 = empty_trace(1, nf, ng, lead=(nb,), nh=nh)
+    counters = np.zeros((nb, 4), dtype=np.int64)
+    bounds2 = np.array(packed.bounds, dtype=float)  # (per element; the kernel's per group)
+    uforce2 = np.array(packed.uforce2, dtype=float)
+    kb2 = np.ascontiguousarray(packed.bounds2, dtype=float)
+    BOUNDS3 = np.zeros((nb, n_out + 1, len(ref.friction)))
+    UHIST3 = np.zeros((nb, n_out + 1, len(ref.actuators) + nh))
+    LOG3 = np.zeros((nb, len(segments), len(first.log_names)))
+    nd = len(ref.driven)
+    xd2, vd2, ad2 = (np.zeros((nb, nd)) for _ in range(3))
+    lp2 = np.stack([law.params for law in laws])
+    src_par2 = np.stack([s.src_par.ravel() for s in packed.systems])
+    table2 = np.zeros((nb, max(s.table.size for s in packed.systems)))
+    for r, s in enumerate(packed.systems):
+        table2[r, :s.table.size] = s.table
+    done = np.zeros((nb, 2), dtype=np.int64)
+    start = _time.perf_counter()
+    run(kb2, bounds2, uforce2, t0, n_steps, substeps, m, y2, mode2, out3, counters, probe3,
+        first.kind, lp2, first.index, ref.src_kind, src_par2, table2, ref.group_of,
+        len(ref.actuators), BOUNDS3, UHIST3, LOG3, xd2, vd2, ad2, done)
+    wall = (_time.perf_counter() - start) / nb
+    t = t0 + dt * np.arange(n_out + 1)
+    results = []
+    for r, s in enumerate(packed.systems):
+        _check_command(s, int(done[r, 1]), bounds2[r], uforce2[r])
+        n_s = int(done[r, 0])
+        log = laws[r].log(LOG3[r, :n_s], t0 + h * (m * np.arange(n_s)))
+        results.append(finish(s, t, Trace(*(a[r] for a in out3)), BOUNDS3[r], UHIST3[r],
+                              counters[r], wall, log))
     return results
 
 

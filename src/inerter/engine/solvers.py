@@ -62,6 +62,13 @@ class Solver:
         """All runs of ``packed`` (:class:`~.packing.Packed`) side by side, every core."""
         raise NotImplementedError
 
+    def controlled_batch(self, packed, h: float):
+        """``run(kb2, bounds2, uforce2, t0, n_steps, n_sub, m, y2, mode2, out3, counters2,
+        probe3, *law2)``: all runs of ``packed`` under compiled laws side by side, every
+        core, each run the :meth:`controlled` run of its system (``*2``, ``*3``: one row
+        per run); or None where this solver runs them one after another."""
+        return None
+
 
 #: compiled system -> why Exact cannot take it (None: it can), asked once per system
 _EXACT_WHY: "weakref.WeakKeyDictionary[CompiledSystem, str | None]" = weakref.WeakKeyDictionary()
@@ -196,6 +203,17 @@ class RungeKutta(Solver):
 
         def run(kb, bounds, uforce, t0, *args):
             return run_rk(wk, sys.kdata, sys.kindex, h, kb, bounds, uforce, float(t0), *args)
+
+        return run
+
+    def controlled_batch(self, packed, h):
+        from ._laws import run_rk_batch
+
+        A, B, C = self.tableau
+
+        def run(kb2, bounds2, uforce2, t0, *args):
+            run_rk_batch(packed.P2, packed.IX2, A, B, C, h, kb2, bounds2, uforce2, float(t0),
+                         *args)
 
         return run
 

@@ -1,0 +1,314 @@
+"""What each system offers a sweep: its options (fixed or ranged), its metrics, and how a
+chunk of its rows is run (:mod:`inerter.sweep` drives them all).
+
+=============  =====================================================================
+``rig``        the paper's test rig under a sine (batched exact kernel, last cycle)
+``ride``       the quarter car on ISO 8608 roads, one road per seed (compiled laws,
+               all rides of a batch side by side on every core); the metrics of
+               ``inerter ride``
+``structure``  the shear frame under Kanai-Tajimi ground motions, one per seed (all
+               frames of a batch side by side); the controlled metrics of
+               ``inerter structure``, one column per storey
+=============  =====================================================================
+
+A row of a seeded system is the system's single command (or its Python function) run
+with the row's values and seed: the very same compiled run, so the same numbers.
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._errors import InerterValueError
+
+__all__ = ["Option", "SweepSystem", "resolve", "system", "systems"]
+
+
+@dataclass(frozen=True)
+class Option:
+    """An option of a system: ``column`` (and unit) of its values in the rows; a number
+    that may be a range (``lo:hi``), or, with ``choices``, a fixed choice; ``integer``
+    options are fixed whole numbers.  ``lower``: the least value (``strict``: excluded);
+    ``upper``: the greatest."""
+
+    column: str
+    unit: str
+    default: object
+    choices: tuple = ()
+    integer: bool = False
+    lower: float = 0.0
+    strict: bool = False
+    upper: float = math.inf
+
+    @property
+    def rangeable(self) -> bool:
+        return not self.choices and not self.integer
+
+
+@dataclass(frozen=True)
+class SweepSystem:
+    """A system a sweep can run (see the module docstring)."""
+
+    name: str
+    options: dict
+    results: dict  # column -> unit (a callable of the spec where the columns depend on it)
+    seeded: bool
+    duration: float
+    chunk_size: int
+    models: tuple = ()
+    runner: str = ""
+    what: str = ""
+
+    def result_columns(self, spec) -> dict:
+        return self.results(spec) if callable(self.results) else dict(self.results)
+
+    def run(self, spec, rows: dict, seeds, n: int) -> dict:
+        """The metrics of ``n`` rows (``rows``: option name -> values, ``seeds``: one per
+        row, or None)."""
+        import importlib
+
+        module, name = self.runner.split(":")
+        return getattr(importlib.import_module(module), name)(spec, rows, seeds, n)
+
+
+def _value(spec, rows, name, k):
+    """Option ``name`` of row ``k``: its sampled value, its fixed one, or its default."""
+    if name in rows:
+        return rows[name][k]
+    sys_ = systems()[spec.system]
+    if name in spec.fixed:
+        return spec.fixed[name]
+    if name in spec.ranges:  # (a range lo = hi is not sampled: its one value)
+        return spec.ranges[name][0]
+    return sys_.options[name].default
+
+
+# ---------------------------------------------------------------------------- ride
+_RIDE_LAW = {"c_sky": "c_sky", "c_ground": "c_ground", "alpha": "alpha",
+             "target_inertance": "target_inertance"}
+_RIDE_RESULTS = {"body_acceleration_rms_m_s2": "m/s2", "weighted_body_acceleration_rms_m_s2":
+                 "m/s2", "vdv_m_s1_75": "m/s1.75", "suspension_travel_rms_m": "m",
+                 "suspension_travel_peak_m": "m", "dynamic_tyre_load_rms_N": "N",
+                 "mean_mr_power_W": "W", "stick_slip_events": "1", "status": "1"}
+#: rides per compiled batch: their time series are held until their metrics are taken
+RIDE_BATCH = 16
+
+
+def run_ride_rows(spec, rows, seeds, n) -> dict:
+    """The ride metrics of each row (:func:`inerter.ride.run_rides`, in batches of
+    :data:`RIDE_BATCH`)."""
+    from .ride import QuarterCar, run_rides
+
+    car = QuarterCar().with_model(spec.model)
+    out = {k: np.zeros(n) for k in _RIDE_RESULTS}
+    for b0 in range(0, n, RIDE_BATCH):
+        ks = range(b0, min(n, b0 + RIDE_BATCH))
+        rides = [{"car": car, "seed": int(seeds[k]),
+                  "speed": float(_value(spec, rows, "speed", k)),
+                  **{law: float(_value(spec, rows, opt, k)) for opt, law in _RIDE_LAW.items()}}
+                 for k in ks]
+        res = run_rides(rides, controller=spec.fixed.get("controller", "passive"),
+                        road_class=spec.fixed.get("road_class", "C"), duration=spec.duration,
+                        dt=spec.dt)
+        for k, r in zip(ks, res):
+            out["status"][k] = int(r.result.status)
+            if r.result.status.failed:
+                for key in _RIDE_RESULTS:
+                    if key != "status":
+                        out[key][k] = np.nan
+                continue
+            m = r.metrics()
+            for key in _RIDE_RESULTS:
+                if key != "status":
+                    out[key][k] = m[key]
+    out["status"] = out["status"].astype(np.int64)
+    out["stick_slip_events"] = out["stick_slip_events"].astype(np.int64)
+    return out
+
+
+# ----------------------------------------------------------------------- structure
+_FRAME_METRICS = {"peak_drift_m": "m", "rms_drift_m": "m", "peak_floor_acceleration_m_s2": "m/s2",
+                  "rms_floor_acceleration_m_s2": "m/s2", "peak_displacement_m": "m"}
+FRAME_BATCH = 16
+
+
+def _frame_results(spec) -> dict:
+    n = int(spec.fixed.get("storeys", systems()["structure"].options["storeys"].default))
+    cols = {f"{k}_{i}": u for k, u in _FRAME_METRICS.items() for i in range(1, n + 1)}
+    cols["status"] = "1"
+    return cols
+
+
+def frame_of(spec, rows, k):
+    """The :class:`~inerter.structures.ShearFrame` of row ``k`` (as ``inerter structure``
+    builds it from its options)."""
+    from .structures import ShearFrame
+    from .systems import SAIModel
+
+    def v(name):
+        return _value(spec, rows, name, k)
+
+    n = int(v("storeys"))
+    b = float(v("inertance"))
+    return ShearFrame(masses=(float(v("mass")),) * n, stiffnesses=(float(v("stiffness")),) * n,
+                      damping_ratio=float(v("damping_ratio")), device_storey=int(v("storey")),
+                      device=str(v("device")),
+                      sai=SAIModel(inertance=b, friction=float(v("bound")), model="ideal"),
+                      tid=(b, float(v("tid_stiffness")), float(v("tid_damping"))))
+
+
+def check_structure(spec) -> None:
+    """What the frame cannot take, before anything runs (the storey of the device)."""
+    n = int(spec.fixed.get("storeys", systems()["structure"].options["storeys"].default))
+    s = int(spec.fixed.get("storey", systems()["structure"].options["storey"].default))
+    if not 1 <= s <= n:
+        raise InerterValueError(f"`storey` must be between 1 and `storeys` ({n}), got {s}.")
+
+
+def run_structure_rows(spec, rows, seeds, n) -> dict:
+    """The frame metrics of each row under the Kanai-Tajimi motion of its seed
+    (:func:`inerter.structures.run_frames`, in batches of :data:`FRAME_BATCH`)."""
+    from .structures import kanai_tajimi, run_frames
+
+    cols = _frame_results(spec)
+    out = {k: np.zeros(n) for k in cols}
+    for b0 in range(0, n, FRAME_BATCH):
+        ks = range(b0, min(n, b0 + FRAME_BATCH))
+        cases = [(frame_of(spec, rows, k),
+                  kanai_tajimi(duration=spec.duration, pga=float(_value(spec, rows, "pga", k)),
+                               seed=int(seeds[k]))) for k in ks]
+        for k, r in zip(ks, run_frames(cases)):
+            out["status"][k] = int(r.result.status)
+            s = r.summary() if not r.result.status.failed else None
+            for key in _FRAME_METRICS:
+                for i in range(r.frame.n):
+                    out[f"{key}_{i + 1}"][k] = s[key][i] if s else np.nan
+    out["status"] = out["status"].astype(np.int64)
+    return out
+
+
+# ---------------------------------------------------------------------------- table
+def _rig_options() -> dict:
+    from .sweep import PARAMETERS
+
+    return {name: Option(col, unit, default) for name, (col, unit, default) in PARAMETERS.items()}
+
+
+def _build() -> dict:
+    import inspect
+
+    from .ride import CONTROLLERS, make_controller
+    from .structures import MAX_STOREYS, ShearFrame
+
+    frame = ShearFrame()
+    law = inspect.signature(make_controller).parameters
+    from .sweep import RESULTS
+
+    return {
+        "rig": SweepSystem(
+            "rig", _rig_options(), dict(RESULTS), seeded=False, duration=10.0,
+            chunk_size=10000, models=("nonlinear", "ideal"), runner="inerter.sweep:run_rig_rows",
+            what="the test rig under a sine; results over the last full cycle"),
+        "ride": SweepSystem(
+            "ride", {
+                "controller": Option("controller", "", "passive", choices=CONTROLLERS),
+                "road_class": Option("road_class", "", "C", choices=tuple("ABCDEFGH")),
+                "speed": Option("speed_m_s", "m/s", 20.0, strict=True),
+                "c_sky": Option("c_sky_Ns_per_m", "N s/m", law["c_sky"].default),
+                "c_ground": Option("c_ground_Ns_per_m", "N s/m", law["c_ground"].default),
+                "alpha": Option("alpha", "1", law["alpha"].default, upper=1.0),
+                "target_inertance": Option("target_inertance_kg", "kg",
+                                           law["target_inertance"].default),
+            }, _RIDE_RESULTS, seeded=True, duration=60.0, chunk_size=64,
+            models=("ideal", "nonlinear"), runner="inerter.sweep_systems:run_ride_rows",
+            what="the quarter car on ISO 8608 roads (one per seed); metrics after the first "
+                 "2 s, as `inerter ride`"),
+        "structure": SweepSystem(
+            "structure", {
+                "storeys": Option("storeys", "1", len(frame.masses), integer=True, lower=1,
+                                  upper=MAX_STOREYS),
+                "storey": Option("storey", "1", frame.device_storey, integer=True, lower=1,
+                                 upper=MAX_STOREYS),
+                "device": Option("device", "", "sai", choices=("none", "sai", "tid")),
+                "mass": Option("mass_kg", "kg", frame.masses[0], strict=True),
+                "stiffness": Option("stiffness_N_per_m", "N/m", frame.stiffnesses[0],
+                                    strict=True),
+                "damping_ratio": Option("damping_ratio", "1", frame.damping_ratio),
+                "inertance": Option("inertance_kg", "kg", frame.sai.inertance, strict=True),
+                "bound": Option("bound_N", "N", frame.sai.friction),
+                "tid_stiffness": Option("tid_stiffness_N_per_m", "N/m", frame.tid[1],
+                                        strict=True),
+                "tid_damping": Option("tid_damping_Ns_per_m", "N s/m", frame.tid[2]),
+                "pga": Option("pga_m_s2", "m/s2", 3.0, strict=True, upper=1000.0),
+            }, _frame_results, seeded=True, duration=20.0, chunk_size=64,
+            runner="inerter.sweep_systems:run_structure_rows",
+            what="the shear frame under Kanai-Tajimi motions (one per seed); the controlled "
+                 "metrics of `inerter structure`, per storey"),
+    }
+
+
+@functools.cache
+def systems() -> dict:
+    """Every sweepable system by name (built on first use: it reads the systems' own
+    defaults)."""
+    return _build()
+
+
+def system(name: str) -> SweepSystem:
+    """The :class:`SweepSystem` ``name``, or the one-line error listing the systems."""
+    table = systems()
+    if name not in table:
+        raise InerterValueError(f"unknown system {name!r}; --system is one of "
+                                f"{', '.join(table)}.")
+    return table[name]
+
+
+def resolve(spec_system: str, ranges: dict, fixed: dict):
+    """Check ``ranges`` (name -> text or number) and ``fixed`` (name -> value) against the
+    system's options; returns ``(ranges as (lo, hi), fixed)``."""
+    sys_ = system(spec_system)
+    opts = sys_.options
+    valid = ", ".join(f"--{k.replace('_', '-')}" for k in opts)
+    out_r, out_f = {}, {}
+    for name, val in {**ranges, **fixed}.items():
+        if name not in opts:
+            raise InerterValueError(f"unknown sweep parameter `{name.replace('_', '-')}` for "
+                                    f"--system {sys_.name}; its options: {valid}.")
+        o = opts[name]
+        if o.choices:
+            v = str(val)
+            if name == "road_class":
+                v = v.upper()
+            if v not in o.choices:
+                why = " (a choice, it cannot vary in a sweep)" if ":" in v else ""
+                raise InerterValueError(f"`{name.replace('_', '-')}` must be one of "
+                                        f"{', '.join(o.choices)}, got {val!r}{why}.")
+            out_f[name] = v
+        elif o.integer:
+            try:
+                v = int(str(val))
+            except ValueError:
+                raise InerterValueError(f"`{name.replace('_', '-')}` must be a whole number "
+                                        f"(it cannot vary in a sweep), got {val!r}.") from None
+            if not o.lower <= v <= o.upper:
+                raise InerterValueError(f"`{name.replace('_', '-')}` must be between "
+                                        f"{o.lower:g} and {o.upper:g}, got {v}.")
+            out_f[name] = v
+        else:
+            out_r[name] = _range(name, val, o)
+    return out_r, out_f
+
+
+def _range(name, val, o: Option):
+    from .sweep import parse_range
+
+    lo, hi = parse_range(name, val)
+    flag = name.replace("_", "-")
+    if o.strict and lo <= o.lower:
+        raise InerterValueError(f"`{flag}` must be > {o.lower:g}, got {val!r}.")
+    if hi > o.upper:
+        raise InerterValueError(f"`{flag}` must be <= {o.upper:g}, got {val!r}.")
+    return lo, hi

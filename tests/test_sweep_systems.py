@@ -1,0 +1,188 @@
+"""Sweeps of every system (issue 19, item 3): a ride or frame row is its single command
+with those values and that seed, the same in process, resumed and on Dask; bad
+specifications are refused before anything is written."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from inerter import InerterValueError
+from inerter.sweep import SweepSpec, run_chunk, run_sweep, samples
+
+RIDE_KEYS = ("body_acceleration_rms_m_s2", "weighted_body_acceleration_rms_m_s2",
+             "vdv_m_s1_75", "suspension_travel_rms_m", "suspension_travel_peak_m",
+             "dynamic_tyre_load_rms_N", "mean_mr_power_W", "stick_slip_events")
+
+
+def ride_spec(**kw):
+    base = dict(system="ride", fixed={"controller": "skyhook", "road_class": "C"},
+                ranges={"c_sky": "800:4000"}, samples=2, seeds="3:5", duration=4.0,
+                chunk_size=4)
+    base.update(kw)
+    return SweepSpec(**base)
+
+
+def test_ride_rows_are_their_single_runs_bitwise(tmp_path):
+    """Every row (sample x seed, batched on every core) is run_ride with its gain and seed;
+    one of them is also the `inerter ride` command's JSON, to the last digit."""
+    from inerter.ride import run_ride
+
+    sp = ride_spec()
+    df = run_sweep(sp, tmp_path / "rides.csv")
+    assert len(df) == 6 and list(df["seed"]) == [3, 4, 5, 3, 4, 5]
+    assert list(df["sample"]) == [0, 0, 0, 1, 1, 1]
+    gains = samples(sp)["c_sky"]
+    for i, row in df.iterrows():
+        assert row["c_sky_Ns_per_m"] == gains[i // 3]
+        m = run_ride(controller="skyhook", seed=int(row["seed"]), duration=4.0,
+                     c_sky=float(row["c_sky_Ns_per_m"])).metrics()
+        for k in RIDE_KEYS:
+            assert row[k] == m[k], (i, k)
+        assert row["status"] == 0
+    # the rows differ from each other (the roads and gains reached the runs)
+    assert df["weighted_body_acceleration_rms_m_s2"].nunique() == 6
+    row = df.iloc[4]
+    out = tmp_path / "one.json"
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "ride", "--controller", "skyhook",
+                        "--seed", str(int(row["seed"])), "--duration", "4",
+                        "--c-sky", repr(float(row["c_sky_Ns_per_m"])), "--output", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    single = json.loads(out.read_text())
+    for k in RIDE_KEYS:
+        assert single[k] == row[k], k
+    back = pd.read_csv(tmp_path / "rides.csv")
+    assert set(back["controller"]) == {"skyhook"}
+    np.testing.assert_allclose(back["mean_mr_power_W"], df["mean_mr_power_W"], rtol=1e-9)
+
+
+def test_clipped_optimal_and_passive_rides_by_seed_alone():
+    """Only seeds (no range): one row per seed; the clipped-optimal law's LQR gains and the
+    passive SAI (no controller: the plain batch) give their single runs too."""
+    from inerter.ride import run_ride
+
+    for ctl in ("clipped-optimal", "passive"):
+        sp = SweepSpec(system="ride", fixed={"controller": ctl}, seeds="1:2", duration=3.0)
+        assert sp.samples == 1 and sp.n_rows == 2
+        got = run_chunk(sp, 0, 2)
+        for k, seed in enumerate((1, 2)):
+            m = run_ride(controller=ctl, seed=seed, duration=3.0).metrics()
+            for key in RIDE_KEYS:
+                assert got[key][k] == m[key], (ctl, key)
+
+
+def test_interrupted_ride_sweep_resumes_to_the_same_table(tmp_path):
+    full = run_sweep(ride_spec(), tmp_path / "full.nc")
+    out = tmp_path / "part.csv"
+
+    def stop_after_one(done, total):
+        if done == 1:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(ride_spec(), out, progress=stop_after_one)
+    assert len(list((tmp_path / "part.csv.parts").glob("chunk_*.npz"))) == 1
+    resumed = run_sweep(ride_spec(), out)
+    pd.testing.assert_frame_equal(full.drop(columns=["controller", "road_class"],
+                                            errors="ignore"),
+                                  resumed.drop(columns=["controller", "road_class"]))
+    import xarray as xr
+
+    with xr.open_dataset(tmp_path / "full.nc") as ds:
+        assert ds.attrs["controller"] == "skyhook" and ds.attrs["system"] == "ride"
+        assert ds["suspension_travel_rms_m"].attrs["units"] == "m"
+        assert list(ds["seed"].values) == [3, 4, 5, 3, 4, 5]
+
+
+def test_structure_rows_are_the_structure_command(tmp_path):
+    """A frame row per Kanai-Tajimi seed (all frames of a chunk side by side) is the
+    controlled part of `inerter structure`'s JSON for that seed and those values."""
+    sp = SweepSpec(system="structure", fixed={"storeys": 3, "device": "sai"},
+                   ranges={"bound": "1e4:4e4"}, samples=2, seeds="2:3", duration=4.0)
+    df = run_sweep(sp, tmp_path / "frames.csv")
+    assert len(df) == 4 and (df["status"] == 0).all()
+    assert {f"peak_drift_m_{i}" for i in (1, 2, 3)} <= set(df.columns)
+    row = df.iloc[3]
+    out = tmp_path / "s.json"
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "structure", "--storeys", "3",
+                        "--bound", repr(float(row["bound_N"])), "--seed", str(int(row["seed"])),
+                        "--duration", "4", "--output", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    ctl = json.loads(out.read_text())["controlled"]
+    for key in ("peak_drift_m", "rms_drift_m", "peak_floor_acceleration_m_s2"):
+        for i in range(3):
+            assert row[f"{key}_{i + 1}"] == ctl[key][i], (key, i)
+    assert df["peak_drift_m_1"].nunique() == 4
+
+
+@pytest.mark.slow
+def test_ride_sweep_on_a_dask_cluster_is_the_same(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None)
+    try:
+        local = run_sweep(ride_spec(), tmp_path / "a.csv")
+        remote = run_sweep(ride_spec(), tmp_path / "b.csv", scheduler=cluster.scheduler_address)
+        pd.testing.assert_frame_equal(local, remote)
+    finally:
+        cluster.close()
+
+
+@pytest.mark.parametrize("kw,match", [
+    ({"system": "boat"}, "unknown system 'boat'; --system is one of rig, ride, structure"),
+    ({"ranges": {"amplitude": "0.01"}}, "unknown sweep parameter `amplitude` for --system ride"),
+    ({"fixed": {}, "ranges": {"controller": "1:2"}}, "controller.*cannot vary"),
+    ({"fixed": {"controller": "magic"}}, "controller.*one of none, passive"),
+    ({"seeds": "5:1"}, "empty or reversed"),
+    ({"seeds": "a:b"}, "seeds.*A:B"),
+    ({"ranges": {"alpha": "0.5:2"}}, "alpha.*<= 1"),
+    ({"ranges": {"speed": "0:30"}}, "speed.*> 0"),
+    ({"duration": 2.0}, "at least 3 s"),
+    ({"model": "exact"}, "model.*ideal, nonlinear"),
+])
+def test_bad_ride_specifications(kw, match):
+    with pytest.raises(InerterValueError, match=match):
+        ride_spec(**kw)
+
+
+def test_bad_structure_and_rig_specifications():
+    with pytest.raises(InerterValueError, match="storey.*between 1 and `storeys` \\(2\\)"):
+        SweepSpec(system="structure", fixed={"storeys": 2, "storey": 3}, seeds="1:2")
+    with pytest.raises(InerterValueError, match="storeys.*whole number"):
+        SweepSpec(system="structure", ranges={"storeys": "2:5"}, seeds="1:2")
+    with pytest.raises(InerterValueError, match="no random excitation"):
+        SweepSpec(ranges={"amplitude": "0.01:0.02"}, seeds="1:3")
+
+
+def test_sweep_cli_ride_contract_and_bad_input(tmp_path):
+    """The issue's command line (shortened), and one-line errors with nothing written."""
+    out = tmp_path / "rides.csv"
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "sweep", "--system", "ride",
+                        "--controller", "skyhook", "--road-class", "C", "--speed", "20",
+                        "--duration", "3", "--seeds", "1:2", "--output", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    df = pd.read_csv(out)
+    assert list(df["seed"]) == [1, 2] and (df["speed_m_s"] == 20).all()
+    assert "weighted_body_acceleration_rms_m_s2" in df.columns
+    for args, needle in (
+            (["--system", "boat", "--seeds", "1:2"], "unknown system 'boat'"),
+            (["--system", "ride", "--amplitude", "0.01", "--seeds", "1:2"],
+             "unknown sweep parameter `amplitude` for --system ride"),
+            (["--system", "ride", "--seeds", "9:3"], "empty or reversed"),
+            (["--system", "ride", "--controller", "a:b", "--seeds", "1:2"], "one of"),
+            (["--system", "ride", "--alpha", "3", "--seeds", "1:2"], "alpha"),
+            (["--system", "ride"], "nothing to sweep")):
+        bad = tmp_path / "bad.csv"
+        p = subprocess.run([sys.executable, "-m", "inerter.cli", "sweep", *args, "--duration",
+                            "3", "--output", str(bad)], capture_output=True, text=True,
+                           timeout=600)
+        assert p.returncode == 2 and needle in p.stderr, (args, p.stderr)
+        assert len(p.stderr.strip().splitlines()) == 1
+        assert not bad.exists() and not (tmp_path / "bad.csv.parts").exists()
