@@ -135,7 +135,7 @@ def test_ride_sweep_on_a_dask_cluster_is_the_same(tmp_path):
 
 
 @pytest.mark.parametrize("kw,match", [
-    ({"system": "boat"}, "unknown system 'boat'; --system is one of rig, ride, structure"),
+    ({"system": "boat"}, "unknown system 'boat'; --system is one of rig, isolate, track, ride, structure"),
     ({"ranges": {"amplitude": "0.01"}}, "unknown sweep parameter `amplitude` for --system ride"),
     ({"fixed": {}, "ranges": {"controller": "1:2"}}, "controller.*cannot vary"),
     ({"fixed": {"controller": "magic"}}, "controller.*one of none, passive"),
@@ -186,3 +186,50 @@ def test_sweep_cli_ride_contract_and_bad_input(tmp_path):
         assert p.returncode == 2 and needle in p.stderr, (args, p.stderr)
         assert len(p.stderr.strip().splitlines()) == 1
         assert not bad.exists() and not (tmp_path / "bad.csv.parts").exists()
+
+
+def test_isolate_and_track_rows_are_their_single_runs(tmp_path):
+    """Isolator and tracking rows (sampled options, each compensator) are the runs the
+    single commands make with those values: the same setups, the same numbers."""
+    from inerter.controllers import Target
+    from inerter.device import PROTOTYPE
+    from inerter.systems import IsolatorSetup, SAIModel, TrackSetup, run_isolator, run_track
+
+    sp = SweepSpec(system="isolate", ranges={"frequency": "0.8:2", "friction": "100:400"},
+                   fixed={"controller": "inertance"}, samples=3, duration=4.0)
+    got = run_chunk(sp, 0, 3)
+    v = samples(sp)
+    for k in range(3):
+        sai = SAIModel(inertance=600.0, friction=float(v["friction"][k]),
+                       viscous=IsolatorSetup().sai.viscous, screw_stiffness=PROTOTYPE.screw_stiffness,
+                       screw_damping=PROTOTYPE.screw_damping, model="ideal")
+        r = run_isolator(IsolatorSetup(frequency=float(v["frequency"][k]), sai=sai,
+                                       target=Target(600.0)), duration=4.0)
+        assert got["steady_payload_acceleration_m_s2"][k] == r.steady_amplitude()
+        assert got["stick_slip_events"][k] == r.result.n_events
+    assert len(set(got["steady_payload_acceleration_m_s2"])) == 3
+    # the isolate command's CSV, for the first row: its steady peak to the CSV's digits
+    out = tmp_path / "iso.csv"
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "isolate", "--frequency",
+                        repr(float(v["frequency"][0])), "--friction", repr(float(v["friction"][0])),
+                        "--controller", "inertance", "--duration", "4", "--output", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    ts = pd.read_csv(out)
+    m = ts["time_s"] >= ts["time_s"].iloc[-1] - 2.0 / v["frequency"][0] - 1e-12
+    assert np.isclose(np.abs(ts["payload_acceleration_m_s2"][m]).max(),
+                      got["steady_payload_acceleration_m_s2"][0], rtol=1e-8)
+
+    for comp in ("none", "dissipative"):
+        sp = SweepSpec(system="track", ranges={"target_inertance": "1000:5000"},
+                       fixed={"compensator": comp}, samples=2, duration=3.0)
+        got = run_chunk(sp, 0, 2)
+        b = samples(sp)["target_inertance"]
+        for k in range(2):
+            r = run_track(TrackSetup(target=Target(float(b[k])), sai=SAIModel(
+                friction=50.0, mr_force=0.0, screw_stiffness=PROTOTYPE.screw_stiffness,
+                screw_damping=PROTOTYPE.screw_damping), compensator=False if comp == "none"
+                else comp), duration=3.0)
+            last = r.summary().iloc[-1]
+            assert got["fitted_inertance_kg"][k] == last["fitted_inertance_kg"]
+            assert got["compensator_absorbed_J"][k] == last["compensator_absorbed_J"]

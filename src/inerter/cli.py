@@ -914,30 +914,37 @@ def ride(controller, road_class, speed, duration, seed, model, c_sky, c_ground, 
 
 
 _SWEEP_FLAGS = [  # (flag, help): every system's options; which system has which: sweep_systems
-    ("--amplitude", "rig: amplitude [m]"), ("--frequency", "rig: frequency [Hz]"),
-    ("--mr-force", "rig: MR force [N]"), ("--friction", "rig: friction [N]"),
-    ("--current", "rig: current [A] (device chain)"),
-    ("--inertance", "rig, structure: inertance [kg]"),
+    ("--amplitude", "rig, isolate, track: amplitude [m]"),
+    ("--frequency", "rig, isolate, track: frequency [Hz]"),
+    ("--mr-force", "rig: MR force [N]"), ("--friction", "rig, isolate, track: friction [N]"),
+    ("--current", "rig, isolate: current [A] (device chain)"),
+    ("--inertance", "rig, isolate, track, structure: inertance [kg]"),
     ("--screw-stiffness", "rig: k_s [N/m]"), ("--screw-damping", "rig: c_s [N s/m]"),
-    ("--controller", ("ride: the law (passive, skyhook, skyhook-onoff, groundhook, hybrid, "
-                      "clipped-optimal, inertance, none)")),
+    ("--controller", ("ride: passive, skyhook, skyhook-onoff, groundhook, hybrid, "
+                      "clipped-optimal, inertance or none; isolate: none or inertance")),
     ("--road-class", "ride: ISO 8608 class A-H"), ("--speed", "ride: speed [m/s]"),
     ("--c-sky", "ride: skyhook gain [N s/m]"), ("--c-ground", "ride: groundhook gain [N s/m]"),
     ("--alpha", "ride: hybrid blend (0-1)"),
-    ("--target-inertance", "ride: inertance law's target [kg]"),
+    ("--target-inertance", "ride, isolate, track: the inertance law's target [kg]"),
+    ("--compensator", "isolate: no or yes; track: none, ideal, dissipative or active"),
+    ("--f-max", "track: MR force bound [N]"),
+    ("--compensator-max", "track: compensator force bound [N]"),
+    ("--sample-rate", "track: controller sample rate [Hz]"),
     ("--storeys", "structure: number of storeys (fixed)"),
     ("--storey", "structure: the device's storey (fixed)"),
-    ("--device", "structure: none, sai or tid"), ("--mass", "structure: floor mass [kg]"),
-    ("--stiffness", "structure: storey stiffness [N/m]"),
+    ("--device", "structure: none, sai or tid; isolate: none or sai"),
+    ("--mass", "structure: floor mass; isolate: payload [kg]"),
+    ("--stiffness", "structure: storey; isolate: spring [N/m]"),
+    ("--damping", "isolate: damper [N s/m]"),
+    ("--viscous", "isolate: SAI off-state viscous coefficient [N s/m]"),
     ("--damping-ratio", "structure: Rayleigh damping ratio"),
     ("--bound", "structure: SAI Coulomb bound [N]"),
     ("--tid-stiffness", "structure: TID spring [N/m]"),
     ("--tid-damping", "structure: TID damper [N s/m]"),
     ("--pga", "structure: peak ground acceleration of the Kanai-Tajimi motion [m/s^2]"),
 ]
-
-
-_SWEEP_CHOICES = ("--controller", "--road-class", "--storeys", "--storey", "--device")
+_SWEEP_CHOICES = ("--controller", "--road-class", "--storeys", "--storey", "--device",
+                  "--compensator")
 
 
 def _sweep_options(f):
@@ -949,7 +956,7 @@ def _sweep_options(f):
 
 @cli.command()
 @click.option("--system", "system_", default=None,
-              help="What to sweep: rig (default), ride or structure.")
+              help="What to sweep: rig (default), isolate, track, ride or structure.")
 @_sweep_options
 @click.option("--seeds", default=None,
               help="ride, structure: seeds A:B (inclusive) of the random excitation; every "
@@ -971,7 +978,8 @@ def _sweep_options(f):
 @click.option("--output", type=click.Path(dir_okay=False), default=None,
               help="sweep.csv or sweep.nc (netCDF with parameters as coordinates).")
 def sweep(config, output, scheduler, system_, **flags):
-    """Sweep or Monte-Carlo a system: the rig (default), the quarter car or the frame.
+    """Sweep or Monte-Carlo a system: the rig (default), the isolator, inertance
+    tracking, the quarter car or the frame.
 
     Rig rows: the sampled parameters (amplitude_m, frequency_Hz, mr_force_N, ...) and
     peak_force_N, rms_force_N, dissipated_energy_J, equivalent_inertance_kg, status,

@@ -81,8 +81,8 @@ def parse_range(name: str, text) -> tuple[float, float]:
 class SweepSpec:
     """What to sweep.
 
-    ``system``: ``"rig"`` (default), ``"ride"`` or ``"structure"``
-    (:mod:`inerter.sweep_systems`).  ``ranges`` maps the system's numeric options to
+    ``system``: ``"rig"`` (default), ``"isolate"``, ``"track"``, ``"ride"`` or
+    ``"structure"`` (:mod:`inerter.sweep_systems`).  ``ranges`` maps the system's numeric options to
     ``(lo, hi)`` or ``"lo:hi"`` (a single value: fixed); ``fixed`` its choices and whole
     numbers (``{"controller": "skyhook", "road_class": "C"}``).  ``seeds``: ``(first,
     last)`` inclusive, one random excitation per seed (roads, ground motions): every

@@ -9,6 +9,10 @@ chunk of its rows is run (:mod:`inerter.sweep` drives them all).
 ``structure``  the shear frame under Kanai-Tajimi ground motions, one per seed (all
                frames of a batch side by side); the controlled metrics of
                ``inerter structure``, one column per storey
+``isolate``    the SDOF isolator under a sine, passive or tracking a constant target
+               (exact kernel, row by row); its steady payload acceleration
+``track``      inertance tracking on the rig to a constant target, with each
+               compensator kind (row by row); the last cycle of its ``--summary``
 =============  =====================================================================
 
 A row of a seeded system is the system's single command (or its Python function) run
@@ -190,6 +194,110 @@ def run_structure_rows(spec, rows, seeds, n) -> dict:
     return out
 
 
+# ------------------------------------------------------------------ isolate, track
+_ISO_RESULTS = {"steady_payload_acceleration_m_s2": "m/s2",
+                "steady_payload_acceleration_rms_amplitude_m_s2": "m/s2",
+                "steady_payload_acceleration_fundamental_m_s2": "m/s2",
+                "peak_device_force_N": "N", "stick_slip_events": "1", "status": "1"}
+
+
+def isolator_of(spec, rows, k):
+    """The :class:`~inerter.systems.IsolatorSetup` of row ``k``, as ``inerter isolate``
+    builds it from the same options (a constant target inertance)."""
+    from .controllers import Target
+    from .device import PROTOTYPE
+    from .systems import IsolatorSetup, SAIModel
+
+    def v(name):
+        return _value(spec, rows, name, k)
+
+    current = v("current")
+    mr = 0.0 if current is None else float(PROTOTYPE.field_force(float(current)))
+    sai = SAIModel(inertance=float(v("inertance")), friction=float(v("friction")), mr_force=mr,
+                   viscous=float(v("viscous")), screw_stiffness=PROTOTYPE.screw_stiffness,
+                   screw_damping=PROTOTYPE.screw_damping, model=spec.model)
+    tracking = v("controller") == "inertance"
+    return IsolatorSetup(mass=float(v("mass")), stiffness=float(v("stiffness")),
+                         damping=float(v("damping")), amplitude=float(v("amplitude")),
+                         frequency=float(v("frequency")), device=str(v("device")), sai=sai,
+                         target=Target(float(v("target_inertance"))) if tracking else None,
+                         compensator=tracking and v("compensator") == "yes")
+
+
+def run_isolate_rows(spec, rows, seeds, n) -> dict:
+    """The isolator's steady measures over its last two periods, row by row
+    (:func:`inerter.systems.run_isolator`: the exact kernel, a few ms a run)."""
+    from .systems import run_isolator
+
+    out = {k: np.full(n, np.nan) for k in _ISO_RESULTS}
+    for k in range(n):
+        setup = isolator_of(spec, rows, k)
+        r = run_isolator(setup, duration=spec.duration, dt=spec.dt)
+        out["status"][k] = int(r.result.status)
+        out["stick_slip_events"][k] = r.result.n_events
+        if r.result.status.failed:
+            continue
+        out["steady_payload_acceleration_m_s2"][k] = r.steady_amplitude()
+        out["steady_payload_acceleration_rms_amplitude_m_s2"][k] = r.steady_amplitude(metric="rms")
+        out["steady_payload_acceleration_fundamental_m_s2"][k] = r.steady_amplitude(
+            metric="fundamental")
+        m = r.time >= r.time[-1] - 2.0 / setup.frequency - 1e-12
+        out["peak_device_force_N"][k] = float(np.max(np.abs(r.device_force[m])))
+    out["status"] = out["status"].astype(np.int64)
+    out["stick_slip_events"] = out["stick_slip_events"].astype(np.int64)
+    return out
+
+
+_TRACK_RESULTS = {"fitted_inertance_kg": "kg", "reachable_fraction": "1", "mr_absorbed_J": "J",
+                  "mr_supplied_J": "J", "friction_absorbed_J": "J",
+                  "compensator_absorbed_J": "J", "compensator_supplied_J": "J",
+                  "compensator_net_supplied_J": "J", "compensator_peak_power_W": "W",
+                  "status": "1"}
+
+
+def track_of(spec, rows, k):
+    """The :class:`~inerter.systems.TrackSetup` of row ``k``, as ``inerter track`` builds
+    it from the same options (a constant target)."""
+    from .controllers import Target
+    from .device import PROTOTYPE
+    from .systems import SAIModel, TrackSetup
+
+    def v(name):
+        return _value(spec, rows, name, k)
+
+    sai = SAIModel(inertance=float(v("inertance")), friction=float(v("friction")), mr_force=0.0,
+                   screw_stiffness=PROTOTYPE.screw_stiffness,
+                   screw_damping=PROTOTYPE.screw_damping, model=spec.model)
+    comp = v("compensator")
+    f_max = v("f_max")
+    return TrackSetup(target=Target(float(v("target_inertance"))), amplitude=float(v("amplitude")),
+                      frequency=float(v("frequency")), sai=sai,
+                      compensator=False if comp == "none" else comp,
+                      f_max=None if f_max is None else float(f_max),
+                      compensator_max=float(v("compensator_max")),
+                      sample_period=1.0 / float(v("sample_rate")))
+
+
+def run_track_rows(spec, rows, seeds, n) -> dict:
+    """The last full cycle of :meth:`inerter.systems.TrackResult.summary` (the per-cycle
+    table ``inerter track --summary`` writes), row by row."""
+    from .systems import run_track
+
+    out = {k: np.full(n, np.nan) for k in _TRACK_RESULTS}
+    for k in range(n):
+        r = run_track(track_of(spec, rows, k), duration=spec.duration, dt=spec.dt)
+        out["status"][k] = int(r.result.status)
+        cyc = r.summary()
+        if r.result.status.failed or not len(cyc):
+            continue
+        last = cyc.iloc[-1]
+        for key in _TRACK_RESULTS:
+            if key != "status":
+                out[key][k] = float(last[key])
+    out["status"] = out["status"].astype(np.int64)
+    return out
+
+
 # ---------------------------------------------------------------------------- table
 def _rig_options() -> dict:
     from .sweep import PARAMETERS
@@ -201,9 +309,13 @@ def _build() -> dict:
     import inspect
 
     from .ride import CONTROLLERS, make_controller
+    from .controllers import COMPENSATORS
+    from .device import PROTOTYPE
     from .structures import MAX_STOREYS, ShearFrame
+    from .systems import IsolatorSetup, TrackSetup
 
     frame = ShearFrame()
+    iso, track = IsolatorSetup(), TrackSetup()
     law = inspect.signature(make_controller).parameters
     from .sweep import RESULTS
 
@@ -212,6 +324,44 @@ def _build() -> dict:
             "rig", _rig_options(), dict(RESULTS), seeded=False, duration=10.0,
             chunk_size=10000, models=("nonlinear", "ideal"), runner="inerter.sweep:run_rig_rows",
             what="the test rig under a sine; results over the last full cycle"),
+        "isolate": SweepSystem(
+            "isolate", {
+                "mass": Option("mass_kg", "kg", iso.mass, strict=True),
+                "stiffness": Option("stiffness_N_per_m", "N/m", iso.stiffness),
+                "damping": Option("damping_Ns_per_m", "N s/m", iso.damping),
+                "amplitude": Option("amplitude_m", "m", iso.amplitude, strict=True),
+                "frequency": Option("frequency_Hz", "Hz", iso.frequency, strict=True),
+                "device": Option("device", "", iso.device, choices=("none", "sai")),
+                "inertance": Option("inertance_kg", "kg", iso.sai.inertance, strict=True),
+                "friction": Option("friction_N", "N", iso.sai.friction),
+                "viscous": Option("viscous_Ns_per_m", "N s/m", iso.sai.viscous),
+                "current": Option("current_A", "A", None, upper=PROTOTYPE.coil.max_current),
+                "controller": Option("controller", "", "none", choices=("none", "inertance")),
+                "target_inertance": Option("target_inertance_kg", "kg", iso.sai.inertance),
+                "compensator": Option("compensator", "", "no", choices=("no", "yes")),
+            }, _ISO_RESULTS, seeded=False, duration=20.0, chunk_size=256,
+            models=("ideal", "nonlinear"), runner="inerter.sweep_systems:run_isolate_rows",
+            what="the SDOF isolator under a sine; the payload acceleration over the last two "
+                 "periods, as `inerter isolate` reports it"),
+        "track": SweepSystem(
+            "track", {
+                "target_inertance": Option("target_inertance_kg", "kg",
+                                           float(track.target.start), strict=True),
+                "amplitude": Option("amplitude_m", "m", track.amplitude, lower=1e-6),
+                "frequency": Option("frequency_Hz", "Hz", track.frequency, strict=True),
+                "friction": Option("friction_N", "N", track.sai.friction),
+                "inertance": Option("inertance_kg", "kg", PROTOTYPE.inertance, strict=True),
+                "compensator": Option("compensator", "", "none",
+                                      choices=("none", *COMPENSATORS)),
+                "f_max": Option("f_max_N", "N", None),
+                "compensator_max": Option("compensator_force_max_N", "N",
+                                          track.compensator_max),
+                "sample_rate": Option("sample_rate_Hz", "Hz", 1.0 / track.sample_period,
+                                      strict=True),
+            }, _TRACK_RESULTS, seeded=False, duration=10.0, chunk_size=256,
+            models=("nonlinear", "ideal"), runner="inerter.sweep_systems:run_track_rows",
+            what="inertance tracking on the rig; the last full cycle of `inerter track "
+                 "--summary`"),
         "ride": SweepSystem(
             "ride", {
                 "controller": Option("controller", "", "passive", choices=CONTROLLERS),
