@@ -28,6 +28,10 @@ Rows:
 * controlled runs (``bench_control.py``): the quarter car under each built-in law
   compiled into the engine's loop, against the same law called in Python per sample,
   the passive car and a ``solve_ivp`` closed loop;
+* batched controlled rides and random-excitation sweeps (``bench_sweeps.py``): 60-s
+  skyhook rides per second in ``inerter sweep --system ride`` against ``run_ride`` one
+  after another and against one ``inerter ride`` process per seed, and a 500-record
+  structure sweep against ``run_frame`` one after another;
 * compile time of the first call, with an empty numba cache and with it filled, and the
   cold start a new user meets (``bench_startup.py``: import, first simulate, first
   steady_cycle, first and second ``inerter reproduce``, every compilation listed).
@@ -325,6 +329,12 @@ def main(argv=None):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     mod.main(["--duration", "10" if args.quick else "60", "--no-compile"])
+    print("Batched controlled runs and sweeps (bench_sweeps.py): rides, frames")
+    spec = importlib.util.spec_from_file_location(
+        "bench_sweeps", Path(__file__).resolve().parent / "bench_sweeps.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main(["--quick"] if args.quick else [])
     if not args.no_compile:
         bench_compile()
         print("Cold start (bench_startup.py): fresh processes, each with an empty numba cache")

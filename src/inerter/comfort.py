@@ -9,6 +9,7 @@ phase; the record is zero-padded against wrap-around).
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -71,10 +72,17 @@ def weight(a, dt: float, name: str = "Wk"):
     n = a.size
     nfft = 1 << int(math.ceil(math.log2(2 * n)))
     spec = np.fft.rfft(a, nfft)
-    f = np.fft.rfftfreq(nfft, dt)
-    h = weighting_response(name, f)
+    return np.fft.irfft(spec * _response(name, nfft, float(dt)), nfft)[:n]
+
+
+@functools.lru_cache(maxsize=8)
+def _response(name: str, nfft: int, dt: float):
+    """The weighting on the FFT grid of ``nfft`` points at ``dt`` (zero at DC), read-only:
+    the same for every ride of a sweep."""
+    h = weighting_response(name, np.fft.rfftfreq(nfft, dt))
     h[0] = 0.0
-    return np.fft.irfft(spec * h, nfft)[:n]
+    h.setflags(write=False)
+    return h
 
 
 def comfort_phrase(aw_rms: float) -> str:

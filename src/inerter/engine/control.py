@@ -208,17 +208,18 @@ def apply_command(sys: CompiledSystem, command, bounds, uforce) -> None:
             )
 
 
-def sample_segments(controller, h: float, n_steps: int) -> list[tuple[int, int]]:
-    """The internal steps ``[(i0, i1), ...]`` between controller samples (one segment
-    without a controller), the sample period checked against the step ``h``."""
+def sample_steps(controller, h: float, n_steps: int) -> int:
+    """Internal steps between two controller samples (``n_steps`` without a controller,
+    or where one sample holds for the whole run), the sample period checked against the
+    step ``h``."""
     if controller is None:
-        return [(0, n_steps)]
+        return n_steps
     period = getattr(controller, "sample_period", None)
     if not isinstance(period, (int, float)) or not period > 0:
         raise InerterValueError(f"controller `sample_period` must be positive, got {period!r}.")
     m = period / h
     if m >= n_steps:  # (one sample, at the start: the hold lasts the whole run)
-        return [(0, n_steps)]
+        return n_steps
     if not m >= 1.0 - 1e-6:
         raise InerterValueError(
             f"controller `sample_period` ({period:g} s) is shorter than the internal step "
@@ -228,5 +229,11 @@ def sample_segments(controller, h: float, n_steps: int) -> list[tuple[int, int]]
             f"controller `sample_period` ({period}) must be a multiple of the internal step "
             f"({h})."
         )
-    m = int(round(m))
+    return int(round(m))
+
+
+def sample_segments(controller, h: float, n_steps: int) -> list[tuple[int, int]]:
+    """The internal steps ``[(i0, i1), ...]`` between controller samples (one segment
+    without a controller; :func:`sample_steps` apart)."""
+    m = sample_steps(controller, h, n_steps)
     return [(i, min(i + m, n_steps)) for i in range(0, n_steps, m)]

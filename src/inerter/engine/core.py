@@ -18,7 +18,8 @@ from ..network import GROUND, Network
 from .._limits import check_nyquist, check_steps, check_trace
 from ._layout import Trace, empty_trace
 from .compile import CompiledSystem
-from .control import Controller, Measurement, apply_command, kernel_law, sample_segments
+from .control import (Controller, Measurement, apply_command, kernel_law, sample_segments,
+                      sample_steps)
 from .packing import as_system, initial_modes, initial_state, pack
 from .results import STATUS_MESSAGES, SimulationResult, Status, SteadyCycleResult, finish
 from .solvers import Exact, RungeKutta, Solver, as_solver
@@ -168,7 +169,8 @@ def simulate(
     kb = sys.kernel_bounds(bounds)
     counters = np.zeros(4, dtype=np.int64)
     n_steps_total = n_out * substeps
-    segments = sample_segments(controller, h, n_steps_total)
+    m = sample_steps(controller, h, n_steps_total)
+    n_samples_max = -(-n_steps_total // m)
     index = {n: k for k, n in enumerate(sys.coords)}
     memory, log = {}, {}
     start = _time.perf_counter()
@@ -176,16 +178,17 @@ def simulate(
     probe_ready = False
     driven_signals = [sys.network.prescribed[d] for d in sys.driven]
     xd, vd, ad = (np.zeros(len(driven_signals)) for _ in range(3))
+    segments = ()
     if law is not None:
-        m = segments[0][1] - segments[0][0]
-        rows = np.zeros((len(segments), len(law.log_names)))
+        rows = np.zeros((n_samples_max, len(law.log_names)))
         n_samples, bad = solver_.controlled(sys, h)(
             kb, bounds, uforce, t0, n_steps_total, substeps, m, y, mode, out, counters, probe,
             law.kind, law.params, law.index, sys.src_kind, sys.src_par.ravel(), sys.table,
             sys.group_of, len(sys.actuators), BOUNDS, UHIST, rows, xd, vd, ad)
         _check_command(sys, bad, bounds, uforce)
         log = law.log(rows[:n_samples], t0 + h * (m * np.arange(n_samples)))
-        segments = ()
+    else:
+        segments = sample_segments(controller, h, n_steps_total)
     for i0, i1 in segments:
         if controller is not None:
             if not probe_ready:  # the state at t0, for the very first sample
@@ -354,8 +357,7 @@ def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substep
                 for s, c in zip(packed.systems, ctrls)]
     ref = packed.ref
     n_steps = n_out * substeps
-    segments = sample_segments(ctrls[0], h, n_steps)
-    m = segments[0][1] - segments[0][0]
+    m = sample_steps(ctrls[0], h, n_steps)
     nf, ng, nh = ref.n_free, ref.n_groups, ref.n_hysteretic
     y2, mode2 = packed.initial(t0)
     out3 = empty_trace(n_out + 1, nf, ng, lead=(nb,), nh=nh)
@@ -366,7 +368,7 @@ def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substep
     kb2 = np.ascontiguousarray(packed.bounds2, dtype=float)
     BOUNDS3 = np.zeros((nb, n_out + 1, len(ref.friction)))
     UHIST3 = np.zeros((nb, n_out + 1, len(ref.actuators) + nh))
-    LOG3 = np.zeros((nb, len(segments), len(first.log_names)))
+    LOG3 = np.zeros((nb, -(-n_steps // m), len(first.log_names)))
     nd = len(ref.driven)
     xd2, vd2, ad2 = (np.zeros((nb, nd)) for _ in range(3))
     lp2 = np.stack([law.params for law in laws])
