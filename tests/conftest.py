@@ -5,10 +5,9 @@
   import mode;
 - the independent reference solvers come from :mod:`inerter.testing` (importable, shared
   with ``benchmarks/``), exposed here as fixtures;
-- on a cold numba cache, the Runge-Kutta kernel and the compiled laws' loop compile in
-  another process while the first tests compile the exact kernel here (the suite's
-  subprocesses, and this process later, load them from the shared cache): a cold suite
-  spread over two cores, as ``inerter reproduce`` does.
+- on a cold numba cache the engine's kernels compile once, over two cores, before the
+  tests need them (:func:`pytest_sessionstart`); the suite's workers (pytest-xdist) and
+  subprocesses load them from the shared cache.
 """
 from __future__ import annotations
 
@@ -25,10 +24,36 @@ if _HERE not in sys.path:
 _BACKGROUND = []
 
 
-def pytest_sessionstart(session):
-    from inerter.engine.warmup import compile_in_background
+#: the engine's kernels in two groups of about equal compile time (the lanes reuse the
+#: exact kernel's chain, compiled in the same process)
+_GROUPS = (["exact", "lanes"], ["rk", "control", "batch", "models"])
 
-    _BACKGROUND.append(compile_in_background(["rk", "control"]))
+
+def pytest_sessionstart(session):
+    """On a cold cache, compile the engine once, over two cores, before the tests need it.
+
+    Under pytest-xdist (the suite's default, ``-n auto``) the controller compiles both
+    groups side by side and waits, so that the workers load every kernel from the cache
+    instead of each compiling the same ones; in a single process the second group
+    compiles in another process while the first tests compile the first here.
+    """
+    from inerter.engine.warmup import compile_in_background, finish_background
+
+    cfg = session.config
+    if hasattr(cfg, "workerinput"):  # a worker: the controller has compiled
+        return
+    if getattr(cfg.option, "numprocesses", None):
+        procs = [compile_in_background(g) for g in _GROUPS]
+        if any(procs):
+            tr = cfg.pluginmanager.get_plugin("terminalreporter")
+            if tr is not None:
+                tr.write_line("compiling the simulation engine once, over two cores, before "
+                              "the tests (about 2.5 minutes on a 2-core machine); later "
+                              "runs load it")
+        for proc in procs:
+            finish_background(proc, timeout=900.0)
+        return
+    _BACKGROUND.append(compile_in_background(_GROUPS[1]))
 
 
 def pytest_sessionfinish(session, exitstatus):

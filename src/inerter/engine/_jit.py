@@ -66,33 +66,37 @@ else:  # pragma: no cover - exercised in a subprocess test
         return wrap
 
 
-#: the engine's kernels by name: (package folder, module whose cache marks it compiled)
-KERNELS = {"exact": ("_exact", "run"), "rk": ("_rk", "step"), "lanes": ("_exact", "lanes"),
-           "control": ("", "_laws")}
+#: the engine's kernels by name: (package folder, module whose cache marks it compiled,
+#: and the function where the module's cache holds several of them)
+KERNELS = {"exact": ("_exact", "run", ""), "rk": ("_rk", "step", ""),
+           "lanes": ("_exact", "lanes", ""), "control": ("", "_laws", "run_rk"),
+           "batch": ("", "_laws", "run_rk_batch"),
+           "models": ("..", "mrmodels", "_hysteretic")}
 
 
 def cache_is_warm(kernel: str = "exact") -> bool:
     """Whether numba's cache holds the engine's compiled ``kernel`` (:data:`KERNELS`:
     the single-run exact kernel, the Runge-Kutta one, the batched lanes, the compiled
-    control laws' loops): where it does
+    control laws' loop, the batch of controlled runs, the MR-damper models' loop of
+    :mod:`inerter.mrmodels`): where it does
     not, its first run compiles it (up to a minute on a small machine).  True without
     the JIT."""
     if not JIT_ENABLED:
         return True
     from pathlib import Path
 
-    folder, module = KERNELS[kernel]
-    here = Path(__file__).resolve().parent / folder
+    folder, module, function = KERNELS[kernel]
+    stem = f"{module}.{function}-*" if function else f"{module}.*"
+    here = (Path(__file__).resolve().parent / folder).resolve()
     places = [here / "__pycache__"]
     env = os.environ.get("NUMBA_CACHE_DIR")
     if env:
         places = [Path(env)]
     places.append(Path.home() / ".cache" / "numba")
     for k, place in enumerate(places):
-        # beside the source: __pycache__/<module>.*.nbi; in a cache folder numba names
-        # each source folder <folder>_<hash>/
-        pattern = (f"{module}.*.nbi" if k == 0 and not env
-                   else f"{here.name}_*/{module}.*.nbi")
+        # beside the source: __pycache__/<module>.<function>-<line>.*.nbi; in a cache
+        # folder numba names each source folder <folder>_<hash>/
+        pattern = (f"{stem}.nbi" if k == 0 and not env else f"{here.name}_*/{stem}.nbi")
         try:
             if place.is_dir() and next(place.rglob(pattern), None) is not None:
                 return True

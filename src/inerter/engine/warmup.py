@@ -32,6 +32,21 @@ def warm_up(kernels=("rk",)) -> None:
 
             simulate(net, duration=0.01, x0={"m": 0.01}, solver="dop853",
                      controller=Skyhook(ends=("m", "ground"), mr_element="f"))
+        elif kernel == "batch":  # runs side by side: passive, and under a compiled law
+            from ..controllers import Skyhook
+            from .core import simulate_batch
+
+            simulate_batch([net, net], duration=0.01, solver="dop853")
+            simulate_batch([net, net], duration=0.01, solver="dop853",
+                           controller=Skyhook(ends=("m", "ground"), mr_element="f"))
+        elif kernel == "models":  # the MR-damper models driven by a record
+            import numpy as np
+
+            from ..mrmodels import model_force
+
+            t = np.linspace(0.0, 0.01, 11)
+            for model in ("bingham", "spencer"):
+                model_force(model, {}, t, 1e-3 * t, 0.1 + 0 * t, 0 * t)
         elif kernel == "lanes":
             from .core import steady_cycle
 
