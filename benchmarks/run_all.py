@@ -52,14 +52,20 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("bench_rig", HERE / "bench_rig.py")
-bench_rig = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(bench_rig)
+
+
+def _load(name):
+    """The benchmark script ``benchmarks/NAME.py`` as a module."""
+    spec = importlib.util.spec_from_file_location(name, HERE / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+bench_rig = _load("bench_rig")
 CASE, T_END, best_of, rig_network = (bench_rig.CASE, bench_rig.T_END, bench_rig.best_of,
                                      bench_rig.rig_network)
-_spec = importlib.util.spec_from_file_location("bench_events", HERE / "bench_events.py")
-bench_events = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(bench_events)
+bench_events = _load("bench_events")
 #: assumed peak of one core here: 2.1 GHz x 2 AVX-512 FMA units x 8 doubles
 PEAK_FMA_PER_S = 2.1e9 * 2 * 8
 #: multiply-adds of one vectorised rig step (4x4 propagator rows + offsets, the sine
@@ -311,38 +317,18 @@ def main(argv=None):
         row("10^6 runs of the 10-s rig, measured", f"{time.perf_counter() - t:.0f}", "s",
             "target < 120 s")
     print("MR-damper models (inerter.mrmodels) against the same Spencer model in solve_ivp")
-    spec = importlib.util.spec_from_file_location(
-        "bench_mrmodels", Path(__file__).resolve().parent / "bench_mrmodels.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    mod.main()
+    _load("bench_mrmodels").main()
     print("State elements (hysteretic MR damper in a frame, Dahl + play in the rig) against "
           "solve_ivp")
-    spec = importlib.util.spec_from_file_location(
-        "bench_state_elements", Path(__file__).resolve().parent / "bench_state_elements.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    mod.main()
+    _load("bench_state_elements").main()
     print("Controlled runs (bench_control.py): built-in laws compiled, in Python, solve_ivp")
-    spec = importlib.util.spec_from_file_location(
-        "bench_control", Path(__file__).resolve().parent / "bench_control.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    mod.main(["--duration", "10" if args.quick else "60", "--no-compile"])
+    _load("bench_control").main(["--duration", "10" if args.quick else "60", "--no-compile"])
     print("Batched controlled runs and sweeps (bench_sweeps.py): rides, frames")
-    spec = importlib.util.spec_from_file_location(
-        "bench_sweeps", Path(__file__).resolve().parent / "bench_sweeps.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    mod.main(["--quick"] if args.quick else [])
+    _load("bench_sweeps").main(["--quick"] if args.quick else [])
     if not args.no_compile:
         bench_compile()
         print("Cold start (bench_startup.py): fresh processes, each with an empty numba cache")
-        spec = importlib.util.spec_from_file_location(
-            "bench_startup", Path(__file__).resolve().parent / "bench_startup.py")
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-        mod.main(["--quick"] if args.quick else [])
+        _load("bench_startup").main(["--quick"] if args.quick else [])
 
 
 if __name__ == "__main__":
