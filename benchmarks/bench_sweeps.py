@@ -69,10 +69,9 @@ def main(argv=None):
         procs = []
         for s in (1, 2):
             out = tmp / f"r{s}.json"
-            t, _ = _time(lambda: subprocess.run(
-                [sys.executable, "-m", "inerter.cli", "ride", "--controller", "skyhook",
-                 "--seed", str(s), "--duration", str(T), "--output", str(out)],
-                check=True, capture_output=True))
+            cmd = [sys.executable, "-m", "inerter.cli", "ride", "--controller", "skyhook",
+                   "--seed", str(s), "--duration", str(T), "--output", str(out)]
+            t, _ = _time(lambda c=cmd: subprocess.run(c, check=True, capture_output=True))
             procs.append(t)
             got = json.loads(out.read_text())["weighted_body_acceleration_rms_m_s2"]
             same = same and got == df["weighted_body_acceleration_rms_m_s2"][s - 1]

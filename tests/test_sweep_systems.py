@@ -193,7 +193,13 @@ def test_isolate_and_track_rows_are_their_single_runs(tmp_path):
     single commands make with those values: the same setups, the same numbers."""
     from inerter.controllers import Target
     from inerter.device import PROTOTYPE
-    from inerter.systems import IsolatorSetup, SAIModel, TrackSetup, run_isolator, run_track
+    from inerter.systems import (
+        IsolatorSetup,
+        SAIModel,
+        TrackSetup,
+        run_isolator,
+        run_track,
+    )
 
     sp = SweepSpec(system="isolate", ranges={"frequency": "0.8:2", "friction": "100:400"},
                    fixed={"controller": "inertance"}, samples=3, duration=4.0)
@@ -233,3 +239,48 @@ def test_isolate_and_track_rows_are_their_single_runs(tmp_path):
             last = r.summary().iloc[-1]
             assert got["fitted_inertance_kg"][k] == last["fitted_inertance_kg"]
             assert got["compensator_absorbed_J"][k] == last["compensator_absorbed_J"]
+
+
+def test_structure_rows_under_records_are_the_structure_command(tmp_path):
+    """Records of different lengths and formats (two columns in g, a PEER .AT2): every
+    sample once under each, each row the `inerter structure --record FILE` JSON."""
+    from inerter.structures import el_centro
+
+    ec = el_centro(0.2)
+    g = 9.80665
+    short = tmp_path / "short.csv"
+    np.savetxt(short, np.column_stack([ec.time[:900], ec.acceleration[:900] / g]),
+               delimiter=",", header="time_s,acceleration_g", comments="")
+    at2 = tmp_path / "long.AT2"
+    acc = ec.acceleration[:1500] / g
+    at2.write_text("PEER\nsynthetic\nACCELERATION IN G\n"
+                   f"NPTS= {acc.size}, DT= {ec.time[1] - ec.time[0]:.6f} SEC\n"
+                   + "\n".join(f"{a:.8e}" for a in acc) + "\n")
+    sp = SweepSpec(system="structure", fixed={"storeys": 3, "units": "g"},
+                   ranges={"bound": "1e4:3e4"}, samples=2, records=(str(short), str(at2)))
+    df = run_sweep(sp, tmp_path / "rec.csv")
+    assert list(df["record"]) == ["short.csv", "long.AT2"] * 2
+    assert (df["status"] == 0).all()
+    for i in (1, 2):
+        row = df.iloc[i]
+        out = tmp_path / f"s{i}.json"
+        rec = short if row["record"] == "short.csv" else at2
+        p = subprocess.run([sys.executable, "-m", "inerter.cli", "structure", "--storeys", "3",
+                            "--bound", repr(float(row["bound_N"])), "--record", str(rec),
+                            "--units", "g", "--output", str(out)],
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr
+        ctl = json.loads(out.read_text())["controlled"]
+        for key in ("peak_drift_m", "rms_floor_acceleration_m_s2"):
+            for k in range(3):
+                assert row[f"{key}_{k + 1}"] == ctl[key][k], (i, key, k)
+    with pytest.raises(InerterValueError, match="nope.csv: no such ground-motion file"):
+        SweepSpec(system="structure", records=(str(tmp_path / "nope.csv"),))
+    with pytest.raises(InerterValueError, match="not both"):
+        SweepSpec(system="structure", records=(str(short),), seeds="1:2")
+    with pytest.raises(InerterValueError, match="for --system structure"):
+        SweepSpec(system="ride", records=(str(short),))
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "sweep", "--system", "structure",
+                        "--records", str(tmp_path / "*.none"), "--output",
+                        str(tmp_path / "x.csv")], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 2 and "matches no file" in p.stderr, p.stderr

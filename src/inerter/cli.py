@@ -942,9 +942,27 @@ _SWEEP_FLAGS = [  # (flag, help): every system's options; which system has which
     ("--tid-stiffness", "structure: TID spring [N/m]"),
     ("--tid-damping", "structure: TID damper [N s/m]"),
     ("--pga", "structure: peak ground acceleration of the Kanai-Tajimi motion [m/s^2]"),
+    ("--units", "structure: acceleration units of two-column --records, m/s2 or g"),
 ]
+def _expand_records(values) -> list:
+    """``--records`` values: files, or patterns (``*``, ``?``, ``[``) expanded in order."""
+    import glob
+
+    out = []
+    for v in [values] if isinstance(values, str) else list(values):
+        v = str(v)
+        if any(c in v for c in "*?["):
+            hits = sorted(glob.glob(v))
+            if not hits:
+                raise click.BadParameter(f"{v!r} matches no file.", param_hint="'--records'")
+            out += hits
+        else:
+            out.append(v)
+    return out
+
+
 _SWEEP_CHOICES = ("--controller", "--road-class", "--storeys", "--storey", "--device",
-                  "--compensator")
+                  "--compensator", "--units")
 
 
 def _sweep_options(f):
@@ -961,6 +979,10 @@ def _sweep_options(f):
 @click.option("--seeds", default=None,
               help="ride, structure: seeds A:B (inclusive) of the random excitation; every "
               "sample runs once per seed.")
+@click.option("--records", multiple=True,
+              help="structure: ground-motion files instead of --seeds (two columns or PEER "
+              ".AT2; a quoted pattern such as 'quakes/*.AT2', or the option repeated); every "
+              "sample runs once under each record, for the record's length.")
 @click.option("--model", default=None, help="rig: nonlinear (default) or ideal; ride: ideal "
               "(default) or nonlinear.")
 @click.option("--samples", type=int, default=None,
@@ -977,7 +999,7 @@ def _sweep_options(f):
               help="TOML file with a [sweep] table saying the same as the flags.")
 @click.option("--output", type=click.Path(dir_okay=False), default=None,
               help="sweep.csv or sweep.nc (netCDF with parameters as coordinates).")
-def sweep(config, output, scheduler, system_, **flags):
+def sweep(config, output, scheduler, system_, records, **flags):
     """Sweep or Monte-Carlo a system: the rig (default), the isolator, inertance
     tracking, the quarter car or the frame.
 
@@ -1001,12 +1023,17 @@ def sweep(config, output, scheduler, system_, **flags):
             cfg[k] = v
     if system_ is not None:
         cfg["system"] = system_
+    if records:
+        cfg["records"] = list(records)
+    if "records" in cfg:
+        cfg["records"] = _expand_records(cfg["records"])
     output = output or cfg.pop("output", None)
     cfg.pop("output", None)
     scheduler = scheduler or cfg.pop("scheduler", None)
     cfg.pop("scheduler", None)
     sys_ = system(str(cfg.pop("system", "rig")))
-    spec_keys = {"samples", "duration", "seed", "design", "chunk_size", "model", "seeds"}
+    spec_keys = {"samples", "duration", "seed", "design", "chunk_size", "model", "seeds",
+                 "records"}
     ranges, fixed = {}, {}
     for k in [k for k in cfg if k not in spec_keys]:
         o = sys_.options.get(k)
@@ -1014,7 +1041,7 @@ def sweep(config, output, scheduler, system_, **flags):
     spec = SweepSpec(ranges=ranges, fixed=fixed, system=sys_.name, **cfg)
     if not output:
         raise click.UsageError("give --output (or output in the [sweep] table).")
-    if not ranges and spec.seeds is None:
+    if not ranges and spec.seeds is None and spec.records is None:
         raise click.UsageError("nothing to sweep: give at least one parameter range" +
                                (" or --seeds." if sys_.seeded else "."))
     with Progress(transient=True) as prog:

@@ -404,23 +404,28 @@ def _frame_case(frame, motion, duration, dt, substeps):
 def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
     """Many frames, each under its ground motion (``cases``: ``(frame, motion)`` pairs
     of one structure: the same storeys and device, any values), side by side on every
-    core in one compiled call; each result is the :func:`run_frame` of its pair (the
-    same compiled run).  The runs share the grid of the first pair: each motion must
-    start at the same time and hold as many whole steps ``dt``.  ``controller``: one for
-    every run, or one per run."""
+    core; each result is the :func:`run_frame` of its pair (the same compiled run).
+    Pairs whose runs share a grid (motions of one start and length, the same substeps)
+    run in one compiled call each: records of different lengths simply make several
+    calls.  ``controller``: one for every run, or one per run."""
     from .engine.core import simulate_batch
 
     cases = list(cases)
-    if not cases:
-        return []
+    ctrls = controller if isinstance(controller, (list, tuple)) else [controller] * len(cases)
+    if len(ctrls) != len(cases):
+        raise InerterValueError(f"`controller`: {len(ctrls)} controllers for {len(cases)} "
+                                "frames.")
     runs = [_frame_case(f, m, None, dt, None) for f, m in cases]
-    kw = runs[0][1]
-    for k, (_, other) in enumerate(runs):
-        if other != kw:
-            raise InerterValueError(f"`cases[{k}]`: its run {other} differs from the first "
-                                    f"one's {kw} (same start, length and substeps needed).")
-    res = simulate_batch([net for net, _ in runs], controller=controller, **kw)
-    return [FrameResult(f, m, r) for (f, m), r in zip(cases, res)]
+    groups: dict = {}
+    for k, (_, kw) in enumerate(runs):
+        groups.setdefault(tuple(sorted(kw.items())), []).append(k)
+    out = [None] * len(cases)
+    for key, ks in groups.items():
+        law = [ctrls[k] for k in ks] if ctrls[ks[0]] is not None else None
+        res = simulate_batch([runs[k][0] for k in ks], controller=law, **dict(key))
+        for k, r in zip(ks, res):
+            out[k] = FrameResult(cases[k][0], cases[k][1], r)
+    return out
 
 
 def frame_lqr_gain(frame: ShearFrame, *, drift_weight: float = 1.0, force_weight: float = 1e-8

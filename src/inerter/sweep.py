@@ -87,7 +87,9 @@ class SweepSpec:
     numbers (``{"controller": "skyhook", "road_class": "C"}``).  ``seeds``: ``(first,
     last)`` inclusive, one random excitation per seed (roads, ground motions): every
     sample of the design is run once per seed, row ``i`` being sample ``i // n_seeds``
-    and seed ``first + i % n_seeds``.  ``samples`` defaults to 1000 where something is
+    and seed ``first + i % n_seeds``.  ``records`` (the structure only, instead of
+    seeds): ground-motion files (two columns, or PEER ``.AT2``), every sample run once
+    under each, for as long as the record lasts (as ``inerter structure --record``).  ``samples`` defaults to 1000 where something is
     ranged and 1 otherwise; ``duration``, ``chunk_size`` and ``model`` to the system's
     own.
     """
@@ -103,6 +105,7 @@ class SweepSpec:
     system: str = "rig"
     fixed: dict = field(default_factory=dict)
     seeds: tuple | None = None
+    records: tuple | None = None
 
     def __post_init__(self):
         from .sweep_systems import resolve, system
@@ -144,6 +147,21 @@ class SweepSpec:
                 raise InerterValueError(f"--system {self.system} has no random excitation: "
                                         "`seeds` is for ride and structure.")
             object.__setattr__(self, "seeds", parse_seeds(self.seeds))
+        if self.records is not None:
+            if self.system != "structure":
+                raise InerterValueError("`records` (ground-motion files) are for --system "
+                                        "structure.")
+            if self.seeds is not None:
+                raise InerterValueError("give `seeds` (Kanai-Tajimi motions) or `records`, "
+                                        "not both.")
+            recs = [self.records] if isinstance(self.records, (str, Path)) else list(self.records)
+            if not recs:
+                raise InerterValueError("`records`: no ground-motion file given (an empty "
+                                        "pattern?).")
+            for r in recs:
+                if not Path(r).is_file():
+                    raise InerterValueError(f"{r}: no such ground-motion file.")
+            object.__setattr__(self, "records", tuple(str(Path(r).resolve()) for r in recs))
         object.__setattr__(self, "ranges", ranges)
         object.__setattr__(self, "fixed", fixed)
         if "frequency" in ranges and self.duration * ranges["frequency"][0] < 1.0:
@@ -158,6 +176,9 @@ class SweepSpec:
 
     @property
     def n_seeds(self) -> int:
+        """Excitations per sample: the seeds, or the records (1 without either)."""
+        if self.records is not None:
+            return len(self.records)
         return 1 if self.seeds is None else self.seeds[1] - self.seeds[0] + 1
 
     @property
@@ -168,9 +189,13 @@ class SweepSpec:
     def fingerprint(self) -> str:
         d = asdict(self)
         d.pop("chunk_size")
-        for k, default in (("system", "rig"), ("fixed", {}), ("seeds", None)):
+        for k, default in (("system", "rig"), ("fixed", {}), ("seeds", None),
+                           ("records", None)):
             if d[k] == default:  # (a rig sweep's print as it was before systems)
                 d.pop(k)
+        if self.records:  # (the records' contents, not only their names)
+            d["records_sha256"] = [hashlib.sha256(Path(r).read_bytes()).hexdigest()
+                                   for r in self.records]
         return hashlib.sha256(json.dumps(d, sort_keys=True, default=list).encode()).hexdigest()[:16]
 
 
@@ -305,6 +330,8 @@ def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = N
     which = rows // spec.n_seeds
     vals = {k: v[which] for k, v in allv.items()}
     seeds = None if spec.seeds is None else spec.seeds[0] + rows % spec.n_seeds
+    if spec.records is not None:  # (the runner reads record indices where seeds would be)
+        seeds = rows % spec.n_seeds
     if seeds is None and sys_.seeded:  # (a seeded system without --seeds: the seed 1)
         seeds = np.ones(n, dtype=np.int64)
     return sys_.run(spec, vals, seeds, n)
@@ -454,6 +481,10 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
     lead = {"sample": which}
     if spec.seeds is not None:
         lead["seed"] = spec.seeds[0] + rows % spec.n_seeds
+    if spec.records is not None:
+        lead["record_index"] = rows % spec.n_seeds
+        if out.suffix.lower() == ".csv":
+            lead["record"] = [Path(spec.records[k]).name for k in lead["record_index"]]
     if out.suffix.lower() == ".csv":  # (the fixed choices too: the file says what it ran)
         cols.update({sys_.options[k].column: [v] * n_rows for k, v in sorted(spec.fixed.items())})
     df = pd.DataFrame({**lead, **cols, **{k: np.concatenate(v) for k, v in res.items()}})
@@ -480,11 +511,13 @@ def _write_netcdf(df, spec, path, results):
     from .sweep_systems import system
 
     sys_ = system(spec.system)
-    dim = "sample" if spec.seeds is None else "row"
+    dim = "sample" if spec.seeds is None and spec.records is None else "row"
     coords = {dim: df["sample"].to_numpy() if dim == "sample" else np.arange(len(df))}
     if dim == "row":
         coords["sample"] = (dim, df["sample"].to_numpy())
-        coords["seed"] = (dim, df["seed"].to_numpy())
+        for key in ("seed", "record_index"):
+            if key in df:
+                coords[key] = (dim, df[key].to_numpy())
     for n in sorted(spec.ranges):
         o = sys_.options[n]
         coords[o.column] = (dim, df[o.column].to_numpy(), {"units": o.unit})
@@ -494,6 +527,8 @@ def _write_netcdf(df, spec, path, results):
         attrs={"title": f"inerter {spec.system} sweep", "system": spec.system,
                "design": spec.design, "seed": spec.seed, "duration_s": spec.duration,
                "model": spec.model, "results": sys_.what,
+               **({"records": "; ".join(Path(r).name for r in spec.records)}
+                  if spec.records else {}),
                **{sys_.options[k].column: v for k, v in sorted(spec.fixed.items())}},
     )
     with atomic_path(path, suffix=".nc") as tmp:
@@ -518,7 +553,7 @@ def load_config(path) -> dict:
     from .sweep_systems import systems
 
     allowed = {"samples", "duration", "seed", "design", "scheduler", "output", "chunk_size",
-               "model", "system", "seeds"}
+               "model", "system", "seeds", "records"}
     for sys_ in systems().values():  # (whether the system has it: SweepSpec says)
         allowed |= set(sys_.options)
     unknown = sorted(set(sw) - allowed)

@@ -6,8 +6,9 @@ chunk of its rows is run (:mod:`inerter.sweep` drives them all).
 ``ride``       the quarter car on ISO 8608 roads, one road per seed (compiled laws,
                all rides of a batch side by side on every core); the metrics of
                ``inerter ride``
-``structure``  the shear frame under Kanai-Tajimi ground motions, one per seed (all
-               frames of a batch side by side); the controlled metrics of
+``structure``  the shear frame under Kanai-Tajimi ground motions, one per seed, or
+               under records (``records``: every sample once per file); all frames
+               of a batch side by side; the controlled metrics of
                ``inerter structure``, one column per storey
 ``isolate``    the SDOF isolator under a sine, passive or tracking a constant target
                (exact kernel, row by row); its steady payload acceleration
@@ -172,18 +173,34 @@ def check_structure(spec) -> None:
         raise InerterValueError(f"`storey` must be between 1 and `storeys` ({n}), got {s}.")
 
 
+@functools.lru_cache(maxsize=64)
+def _record(path: str, units: str):
+    from .structures import read_ground_motion
+
+    return read_ground_motion(path, units=units)
+
+
+def _motion(spec, rows, seeds, k):
+    """Row ``k``'s ground motion: its record (``spec.records[seeds[k]]``), or the
+    Kanai-Tajimi motion of its seed."""
+    from .structures import kanai_tajimi
+
+    if spec.records is not None:
+        return _record(spec.records[int(seeds[k])], str(_value(spec, rows, "units", k)))
+    return kanai_tajimi(duration=spec.duration, pga=float(_value(spec, rows, "pga", k)),
+                        seed=int(seeds[k]))
+
+
 def run_structure_rows(spec, rows, seeds, n) -> dict:
-    """The frame metrics of each row under the Kanai-Tajimi motion of its seed
-    (:func:`inerter.structures.run_frames`, in batches of :data:`FRAME_BATCH`)."""
-    from .structures import kanai_tajimi, run_frames
+    """The frame metrics of each row under the Kanai-Tajimi motion of its seed, or its
+    record (:func:`inerter.structures.run_frames`, in batches of :data:`FRAME_BATCH`)."""
+    from .structures import run_frames
 
     cols = _frame_results(spec)
     out = {k: np.zeros(n) for k in cols}
     for b0 in range(0, n, FRAME_BATCH):
         ks = range(b0, min(n, b0 + FRAME_BATCH))
-        cases = [(frame_of(spec, rows, k),
-                  kanai_tajimi(duration=spec.duration, pga=float(_value(spec, rows, "pga", k)),
-                               seed=int(seeds[k]))) for k in ks]
+        cases = [(frame_of(spec, rows, k), _motion(spec, rows, seeds, k)) for k in ks]
         for k, r in zip(ks, run_frames(cases)):
             out["status"][k] = int(r.result.status)
             s = r.summary() if not r.result.status.failed else None
@@ -308,9 +325,9 @@ def _rig_options() -> dict:
 def _build() -> dict:
     import inspect
 
-    from .ride import CONTROLLERS, make_controller
     from .controllers import COMPENSATORS
     from .device import PROTOTYPE
+    from .ride import CONTROLLERS, make_controller
     from .structures import MAX_STOREYS, ShearFrame
     from .systems import IsolatorSetup, TrackSetup
 
@@ -393,10 +410,11 @@ def _build() -> dict:
                                         strict=True),
                 "tid_damping": Option("tid_damping_Ns_per_m", "N s/m", frame.tid[2]),
                 "pga": Option("pga_m_s2", "m/s2", 3.0, strict=True, upper=1000.0),
+                "units": Option("units", "", "m/s2", choices=("m/s2", "g")),
             }, _frame_results, seeded=True, duration=20.0, chunk_size=64,
             runner="inerter.sweep_systems:run_structure_rows",
-            what="the shear frame under Kanai-Tajimi motions (one per seed); the controlled "
-                 "metrics of `inerter structure`, per storey"),
+            what="the shear frame under Kanai-Tajimi motions (one per seed) or records; the "
+                 "controlled metrics of `inerter structure`, per storey"),
     }
 
 
