@@ -69,3 +69,16 @@ def scipy_reference():
     from inerter.testing import scipy_reference
 
     return scipy_reference
+
+
+@pytest.fixture
+def dask_scheduler():
+    """The address of a two-worker Dask LocalCluster (one thread each, separate
+    processes), closed after the test; skipped where dask.distributed is missing."""
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=":0")
+    try:
+        yield cluster.scheduler_address
+    finally:
+        cluster.close()

@@ -125,16 +125,10 @@ def test_interrupted_sweep_resumes_without_loss_or_duplication(tmp_path):
 
 
 @pytest.mark.slow
-def test_dask_local_cluster_gives_the_same_results(tmp_path):
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None)
-    try:
-        local = run_sweep(spec(), tmp_path / "a.csv")
-        remote = run_sweep(spec(), tmp_path / "b.csv", scheduler=cluster.scheduler_address)
-        pd.testing.assert_frame_equal(local, remote)
-    finally:
-        cluster.close()
+def test_dask_local_cluster_gives_the_same_results(tmp_path, dask_scheduler):
+    local = run_sweep(spec(), tmp_path / "a.csv")
+    remote = run_sweep(spec(), tmp_path / "b.csv", scheduler=dask_scheduler)
+    pd.testing.assert_frame_equal(local, remote)
 
 
 @pytest.mark.parametrize("ranges,kw,match", [

@@ -122,16 +122,10 @@ def test_structure_rows_are_the_structure_command(tmp_path):
 
 
 @pytest.mark.slow
-def test_ride_sweep_on_a_dask_cluster_is_the_same(tmp_path):
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None)
-    try:
-        local = run_sweep(ride_spec(), tmp_path / "a.csv")
-        remote = run_sweep(ride_spec(), tmp_path / "b.csv", scheduler=cluster.scheduler_address)
-        pd.testing.assert_frame_equal(local, remote)
-    finally:
-        cluster.close()
+def test_ride_sweep_on_a_dask_cluster_is_the_same(tmp_path, dask_scheduler):
+    local = run_sweep(ride_spec(), tmp_path / "a.csv")
+    remote = run_sweep(ride_spec(), tmp_path / "b.csv", scheduler=dask_scheduler)
+    pd.testing.assert_frame_equal(local, remote)
 
 
 @pytest.mark.parametrize("kw,match", [
