@@ -14,7 +14,8 @@ Everything below is importable from ``inerter`` itself::
   ``GROUND``; sources :class:`Constant`, :class:`Sine`, :class:`MultiSine`,
   :class:`Ramp`, :class:`Recorded`.
 - Engine: :func:`simulate` (one run, optionally with a controller),
-  :func:`simulate_batch` (many runs of one structure), :func:`steady_cycle` (steady-state
+  :func:`simulate_batch` (many runs of one structure, optionally each under its own
+  compiled control law), :func:`steady_cycle` (steady-state
   measures of many runs, ``vary``), :func:`compile_network`; solvers :class:`Exact`,
   :class:`RungeKutta`; results :class:`SimulationResult`, :class:`SteadyCycleResult`,
   :class:`Status`; :class:`Measurement` (what a controller sees).
@@ -28,9 +29,11 @@ Everything below is importable from ``inerter`` itself::
   :class:`InerterTypeError`, :class:`SimulationError`.
 
 The systems and workflows are in their modules: :mod:`inerter.systems` (tracking,
-isolator), :mod:`inerter.controllers`, :mod:`inerter.identify`, :mod:`inerter.ride`,
-:mod:`inerter.structures`, :mod:`inerter.comfort`, :mod:`inerter.analysis`,
-:mod:`inerter.sweep`, :mod:`inerter.report`, :mod:`inerter.io`; the independent reference
+isolator), :mod:`inerter.controllers`, :mod:`inerter.identify`, :mod:`inerter.ride`
+(``run_ride``, and ``run_rides`` batched), :mod:`inerter.structures` (``run_frame``,
+``run_frames``), :mod:`inerter.comfort`, :mod:`inerter.analysis`, :mod:`inerter.sweep`
+(``SweepSpec(system=...)``, ``run_sweep``; each system's options and metrics in
+:mod:`inerter.sweep_systems`), :mod:`inerter.report`, :mod:`inerter.io`; the independent reference
 solvers in :mod:`inerter.testing`.  The command line (``inerter --help``) is a thin layer
 over these.
 

@@ -67,6 +67,10 @@ h, dt      internal step, output step       s            ``dt`` (API), ``--dt-ou
                                                          (``--dt`` in ``road``: an alias)
 E          energy                           J            ``*_J`` (``dissipated_energy_J``)
 P          power                            W            ``*_W`` (``mean_mr_power_W``)
+V          vehicle speed                    m/s          ``speed``, ``--speed``, ``speed_m_s``
+c_sky,     skyhook / groundhook gains       N·s/m        ``c_sky``, ``--c-sky``,
+c_gnd                                                    ``c_sky_Ns_per_m`` (sweep rows)
+PGA        peak ground acceleration         m/s²         ``pga``, ``--pga``, ``pga_m_s2``
 =========  ===============================  ===========  ==================================
 
 Examples
