@@ -54,7 +54,7 @@ def test_ride_rows_are_their_single_runs_bitwise(tmp_path):
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     single = json.loads(out.read_text())
-    for k in RIDE_KEYS:
+    for k in (*RIDE_KEYS, "c_sky_Ns_per_m"):
         assert single[k] == row[k], k
     back = pd.read_csv(tmp_path / "rides.csv")
     assert set(back["controller"]) == {"skyhook"}
