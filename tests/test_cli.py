@@ -180,3 +180,36 @@ def test_cli_defaults_are_the_apis():
     assert float(shown("rig", "--amplitude")) == RigSetup().amplitude
     assert float(shown("structure", "--bound")) == frame.sai.friction
     assert float(shown("structure", "--tid-stiffness")) == frame.tid[1]
+
+
+def test_a_cold_cache_is_announced_for_the_kernels_the_command_needs(tmp_path):
+    """On a terminal, a command whose kernels are not compiled says so before it starts
+    (a ride needs the Runge-Kutta kernel and the laws' loop, a ride sweep the batch
+    driver); here the command then stops at a bad road class, compiling nothing."""
+    import os
+    import pty
+
+    from inerter.cli import _kernels_of
+
+    assert _kernels_of("ride", {}) == ("rk", "control")
+    assert _kernels_of("sweep", {"system_": "ride"}) == ("batch",)
+    assert _kernels_of("sweep", {}) == ("lanes",)
+    master, slave = pty.openpty()
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"), HOME=str(tmp_path))
+    p = subprocess.run([sys.executable, "-m", "inerter.cli", "ride", "--road-class", "Z",
+                        "--duration", "3", "--output", str(tmp_path / "r.json")],
+                       stdout=slave, stderr=slave, env=env, timeout=600)
+    os.close(slave)
+    text = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        text += chunk
+    os.close(master)
+    text = text.decode(errors="replace")
+    assert p.returncode == 2
+    assert "compiling the simulation engine once" in text and "road" in text.lower(), text

@@ -29,6 +29,16 @@ _SIMULATING = ("rig", "track", "isolate", "transmissibility", "structure", "ride
 _OUTPUTS = ("output", "plot", "summary", "timeseries", "report_path")
 
 
+def _kernels_of(command: str, params: dict) -> tuple:
+    """The engine kernels (:data:`inerter.engine._jit.KERNELS`) a command's run needs
+    first: where one is not compiled yet, the command says so before it starts."""
+    if command == "sweep":
+        system = params.get("system_") or "rig"
+        return {"rig": ("lanes",), "ride": ("batch",), "structure": ("batch",)}.get(
+            system, ("exact",))
+    return {"ride": ("rk", "control"), "structure": ("rk",)}.get(command, ("exact",))
+
+
 class _Command(click.Command):
     """A command whose writes are one transaction: its path parameters are checked before
     it runs (no output may be an input or another output, or an existing folder; a
@@ -61,7 +71,7 @@ class _Command(click.Command):
         if self.name in _SIMULATING and sys.stderr.isatty():  # (a person waits: say why)
             from .engine._jit import cache_is_warm
 
-            if not cache_is_warm():
+            if not all(cache_is_warm(k) for k in _kernels_of(self.name, ctx.params)):
                 click.echo("inerter: compiling the simulation engine once (about a minute on "
                            "a 2-core machine); later runs start at once.", err=True)
         # a result written to standard output keeps it clean: the status line goes to stderr
