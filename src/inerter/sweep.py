@@ -162,17 +162,14 @@ class SweepSpec:
                 if not Path(r).is_file():
                     raise InerterValueError(f"{r}: no such ground-motion file.")
             object.__setattr__(self, "records", tuple(str(Path(r).resolve()) for r in recs))
+            # (the contents, read once: the fingerprint keys every chunk's cache)
+            object.__setattr__(self, "_records_sha256", [
+                hashlib.sha256(Path(r).read_bytes()).hexdigest() for r in self.records])
         object.__setattr__(self, "ranges", ranges)
         object.__setattr__(self, "fixed", fixed)
         if "frequency" in ranges and self.duration * ranges["frequency"][0] < 1.0:
             raise InerterValueError("`duration` must hold at least one cycle of the lowest frequency.")
-        if self.system == "ride" and self.duration < 3.0:
-            raise InerterValueError(f"`duration` ({self.duration:g} s) must be at least 3 s: "
-                                    "a ride's metrics leave out its first 2 s.")
-        if self.system == "structure":
-            from .sweep_systems import check_structure
-
-            check_structure(self)
+        sys_.check(self)
 
     @property
     def n_seeds(self) -> int:
@@ -186,6 +183,17 @@ class SweepSpec:
         """Rows of the sweep: every sample once per seed."""
         return self.samples * self.n_seeds
 
+    def draws(self, rows: np.ndarray):
+        """Rows ``rows`` as ``(sample, excitation)``: the design sample of each, and its
+        seed, or its index into ``records`` (None: neither is swept)."""
+        rows = np.asarray(rows)
+        which = rows // self.n_seeds
+        if self.records is not None:
+            return which, rows % self.n_seeds
+        if self.seeds is not None:
+            return which, self.seeds[0] + rows % self.n_seeds
+        return which, None
+
     def fingerprint(self) -> str:
         d = asdict(self)
         d.pop("chunk_size")
@@ -194,8 +202,7 @@ class SweepSpec:
             if d[k] == default:  # (a rig sweep's print as it was before systems)
                 d.pop(k)
         if self.records:  # (the records' contents, not only their names)
-            d["records_sha256"] = [hashlib.sha256(Path(r).read_bytes()).hexdigest()
-                                   for r in self.records]
+            d["records_sha256"] = self._records_sha256
         return hashlib.sha256(json.dumps(d, sort_keys=True, default=list).encode()).hexdigest()[:16]
 
 
@@ -326,12 +333,8 @@ def run_chunk(spec: SweepSpec, start: int, stop: int, *, threads: int | None = N
     if n <= 0:
         return {k: np.zeros(0) for k in sys_.result_columns(spec)}
     allv = _cached_samples(spec)
-    rows = np.arange(start, stop)
-    which = rows // spec.n_seeds
+    which, seeds = spec.draws(np.arange(start, stop))  # (record indices where seeds would be)
     vals = {k: v[which] for k, v in allv.items()}
-    seeds = None if spec.seeds is None else spec.seeds[0] + rows % spec.n_seeds
-    if spec.records is not None:  # (the runner reads record indices where seeds would be)
-        seeds = rows % spec.n_seeds
     if seeds is None and sys_.seeded:  # (a seeded system without --seeds: the seed 1)
         seeds = np.ones(n, dtype=np.int64)
     return sys_.run(spec, vals, seeds, n)
@@ -475,16 +478,15 @@ def run_sweep(spec: SweepSpec, output, *, scheduler: str | None = None, progress
             for k in results:
                 res[k].append(z[k])
     vals = samples(spec)
-    rows = np.arange(n_rows)
-    which = rows // spec.n_seeds
+    which, draw = spec.draws(np.arange(n_rows))
     cols = {sys_.options[n].column: vals[n][which] for n in sorted(vals)}
     lead = {"sample": which}
     if spec.seeds is not None:
-        lead["seed"] = spec.seeds[0] + rows % spec.n_seeds
+        lead["seed"] = draw
     if spec.records is not None:
-        lead["record_index"] = rows % spec.n_seeds
+        lead["record_index"] = draw
         if out.suffix.lower() == ".csv":
-            lead["record"] = [Path(spec.records[k]).name for k in lead["record_index"]]
+            lead["record"] = [Path(spec.records[k]).name for k in draw]
     if out.suffix.lower() == ".csv":  # (the fixed choices too: the file says what it ran)
         cols.update({sys_.options[k].column: [v] * n_rows for k, v in sorted(spec.fixed.items())})
     df = pd.DataFrame({**lead, **cols, **{k: np.concatenate(v) for k, v in res.items()}})

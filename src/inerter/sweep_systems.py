@@ -66,6 +66,13 @@ class SweepSystem:
     models: tuple = ()
     runner: str = ""
     what: str = ""
+    checker: str = ""  # "module:function" refusing a spec the system cannot take
+
+    def _call(self, target: str, *args):
+        import importlib
+
+        module, name = target.split(":")
+        return getattr(importlib.import_module(module), name)(*args)
 
     def result_columns(self, spec) -> dict:
         return self.results(spec) if callable(self.results) else dict(self.results)
@@ -73,10 +80,13 @@ class SweepSystem:
     def run(self, spec, rows: dict, seeds, n: int) -> dict:
         """The metrics of ``n`` rows (``rows``: option name -> values, ``seeds``: one per
         row, or None)."""
-        import importlib
+        return self._call(self.runner, spec, rows, seeds, n)
 
-        module, name = self.runner.split(":")
-        return getattr(importlib.import_module(module), name)(spec, rows, seeds, n)
+    def check(self, spec) -> None:
+        """The one-line error for what this system cannot take (nothing without a
+        ``checker``)."""
+        if self.checker:
+            self._call(self.checker, spec)
 
 
 def _value(spec, rows, name, k):
@@ -100,6 +110,13 @@ _RIDE_RESULTS = {"body_acceleration_rms_m_s2": "m/s2", "weighted_body_accelerati
                  "mean_mr_power_W": "W", "stick_slip_events": "1", "status": "1"}
 #: rides per compiled batch: their time series are held until their metrics are taken
 RIDE_BATCH = 16
+
+
+def check_ride(spec) -> None:
+    """A ride's metrics leave out its first 2 s and need a second more."""
+    if spec.duration < 3.0:
+        raise InerterValueError(f"`duration` ({spec.duration:g} s) must be at least 3 s: "
+                                "a ride's metrics leave out its first 2 s.")
 
 
 def run_ride_rows(spec, rows, seeds, n) -> dict:
@@ -391,6 +408,7 @@ def _build() -> dict:
                                            law["target_inertance"].default),
             }, _RIDE_RESULTS, seeded=True, duration=60.0, chunk_size=64,
             models=("ideal", "nonlinear"), runner="inerter.sweep_systems:run_ride_rows",
+            checker="inerter.sweep_systems:check_ride",
             what="the quarter car on ISO 8608 roads (one per seed); metrics after the first "
                  "2 s, as `inerter ride`"),
         "structure": SweepSystem(
@@ -413,6 +431,7 @@ def _build() -> dict:
                 "units": Option("units", "", "m/s2", choices=("m/s2", "g")),
             }, _frame_results, seeded=True, duration=20.0, chunk_size=64,
             runner="inerter.sweep_systems:run_structure_rows",
+            checker="inerter.sweep_systems:check_structure",
             what="the shear frame under Kanai-Tajimi motions (one per seed) or records; the "
                  "controlled metrics of `inerter structure`, per storey"),
     }
