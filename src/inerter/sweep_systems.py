@@ -90,20 +90,44 @@ class SweepSystem:
 
 
 def _value(spec, rows, name, k):
-    """Option ``name`` of row ``k``: its sampled value, its fixed one, or its default."""
+    """Option ``name`` of row ``k``: its sampled value (every ranged option is sampled,
+    lo = hi too), its fixed one, or its default."""
     if name in rows:
         return rows[name][k]
-    sys_ = systems()[spec.system]
     if name in spec.fixed:
         return spec.fixed[name]
-    if name in spec.ranges:  # (a range lo = hi is not sampled: its one value)
-        return spec.ranges[name][0]
-    return sys_.options[name].default
+    return systems()[spec.system].options[name].default
+
+
+#: the integer columns of a system's rows
+_COUNTS = ("status", "stick_slip_events")
+
+
+def _table(results: dict, n: int) -> dict:
+    """The result columns of ``n`` rows, NaN until a row's run fills them."""
+    return {k: np.full(n, np.nan) for k in results}
+
+
+def _put(out: dict, k: int, status: int, metrics=None) -> None:
+    """Row ``k``: its status and, for a run that did not fail, every other column of
+    ``out`` from ``metrics`` (a mapping by column name)."""
+    out["status"][k] = status
+    if metrics is not None:
+        for key, col in out.items():
+            if key != "status":
+                col[k] = metrics[key]
+
+
+def _typed(out: dict) -> dict:
+    """``out`` with its counts as integers."""
+    for key in _COUNTS:
+        if key in out:
+            out[key] = out[key].astype(np.int64)
+    return out
 
 
 # ---------------------------------------------------------------------------- ride
-_RIDE_LAW = {"c_sky": "c_sky", "c_ground": "c_ground", "alpha": "alpha",
-             "target_inertance": "target_inertance"}
+_RIDE_LAW = ("c_sky", "c_ground", "alpha", "target_inertance")
 _RIDE_RESULTS = {"body_acceleration_rms_m_s2": "m/s2", "weighted_body_acceleration_rms_m_s2":
                  "m/s2", "vdv_m_s1_75": "m/s1.75", "suspension_travel_rms_m": "m",
                  "suspension_travel_peak_m": "m", "dynamic_tyre_load_rms_N": "N",
@@ -125,30 +149,21 @@ def run_ride_rows(spec, rows, seeds, n) -> dict:
     from .ride import QuarterCar, run_rides
 
     car = QuarterCar().with_model(spec.model)
-    out = {k: np.zeros(n) for k in _RIDE_RESULTS}
+    out = _table(_RIDE_RESULTS, n)
     for b0 in range(0, n, RIDE_BATCH):
         ks = range(b0, min(n, b0 + RIDE_BATCH))
         rides = [{"car": car, "seed": int(seeds[k]),
                   "speed": float(_value(spec, rows, "speed", k)),
-                  **{law: float(_value(spec, rows, opt, k)) for opt, law in _RIDE_LAW.items()}}
+                  **{law: float(_value(spec, rows, law, k)) for law in _RIDE_LAW}}
                  for k in ks]
-        res = run_rides(rides, controller=spec.fixed.get("controller", "passive"),
-                        road_class=spec.fixed.get("road_class", "C"), duration=spec.duration,
+        res = run_rides(rides, controller=_value(spec, rows, "controller", 0),
+                        road_class=_value(spec, rows, "road_class", 0), duration=spec.duration,
                         dt=spec.dt)
         for k, r in zip(ks, res):
-            out["status"][k] = int(r.result.status)
-            if r.result.status.failed:
-                for key in _RIDE_RESULTS:
-                    if key != "status":
-                        out[key][k] = np.nan
-                continue
-            m = r.metrics()
-            for key in _RIDE_RESULTS:
-                if key != "status":
-                    out[key][k] = m[key]
-    out["status"] = out["status"].astype(np.int64)
-    out["stick_slip_events"] = out["stick_slip_events"].astype(np.int64)
-    return out
+            out["stick_slip_events"][k] = r.result.n_events  # (a failed run's too)
+            failed = r.result.status.failed
+            _put(out, k, int(r.result.status), None if failed else r.metrics())
+    return _typed(out)
 
 
 # ----------------------------------------------------------------------- structure
@@ -158,7 +173,7 @@ FRAME_BATCH = 16
 
 
 def _frame_results(spec) -> dict:
-    n = int(spec.fixed.get("storeys", systems()["structure"].options["storeys"].default))
+    n = int(_value(spec, {}, "storeys", 0))
     cols = {f"{k}_{i}": u for k, u in _FRAME_METRICS.items() for i in range(1, n + 1)}
     cols["status"] = "1"
     return cols
@@ -184,8 +199,7 @@ def frame_of(spec, rows, k):
 
 def check_structure(spec) -> None:
     """What the frame cannot take, before anything runs (the storey of the device)."""
-    n = int(spec.fixed.get("storeys", systems()["structure"].options["storeys"].default))
-    s = int(spec.fixed.get("storey", systems()["structure"].options["storey"].default))
+    n, s = int(_value(spec, {}, "storeys", 0)), int(_value(spec, {}, "storey", 0))
     if not 1 <= s <= n:
         raise InerterValueError(f"`storey` must be between 1 and `storeys` ({n}), got {s}.")
 
@@ -213,19 +227,16 @@ def run_structure_rows(spec, rows, seeds, n) -> dict:
     record (:func:`inerter.structures.run_frames`, in batches of :data:`FRAME_BATCH`)."""
     from .structures import run_frames
 
-    cols = _frame_results(spec)
-    out = {k: np.zeros(n) for k in cols}
+    out = _table(_frame_results(spec), n)
     for b0 in range(0, n, FRAME_BATCH):
         ks = range(b0, min(n, b0 + FRAME_BATCH))
         cases = [(frame_of(spec, rows, k), _motion(spec, rows, seeds, k)) for k in ks]
         for k, r in zip(ks, run_frames(cases)):
-            out["status"][k] = int(r.result.status)
-            s = r.summary() if not r.result.status.failed else None
-            for key in _FRAME_METRICS:
-                for i in range(r.frame.n):
-                    out[f"{key}_{i + 1}"][k] = s[key][i] if s else np.nan
-    out["status"] = out["status"].astype(np.int64)
-    return out
+            s = None if r.result.status.failed else r.summary()
+            per_storey = s and {f"{key}_{i + 1}": s[key][i] for key in _FRAME_METRICS
+                                for i in range(r.frame.n)}
+            _put(out, k, int(r.result.status), per_storey)
+    return _typed(out)
 
 
 # ------------------------------------------------------------------ isolate, track
@@ -263,23 +274,23 @@ def run_isolate_rows(spec, rows, seeds, n) -> dict:
     (:func:`inerter.systems.run_isolator`: the exact kernel, a few ms a run)."""
     from .systems import run_isolator
 
-    out = {k: np.full(n, np.nan) for k in _ISO_RESULTS}
+    out = _table(_ISO_RESULTS, n)
     for k in range(n):
         setup = isolator_of(spec, rows, k)
         r = run_isolator(setup, duration=spec.duration, dt=spec.dt)
-        out["status"][k] = int(r.result.status)
         out["stick_slip_events"][k] = r.result.n_events
         if r.result.status.failed:
+            _put(out, k, int(r.result.status))
             continue
-        out["steady_payload_acceleration_m_s2"][k] = r.steady_amplitude()
-        out["steady_payload_acceleration_rms_amplitude_m_s2"][k] = r.steady_amplitude(metric="rms")
-        out["steady_payload_acceleration_fundamental_m_s2"][k] = r.steady_amplitude(
-            metric="fundamental")
         m = r.time >= r.time[-1] - 2.0 / setup.frequency - 1e-12
-        out["peak_device_force_N"][k] = float(np.max(np.abs(r.device_force[m])))
-    out["status"] = out["status"].astype(np.int64)
-    out["stick_slip_events"] = out["stick_slip_events"].astype(np.int64)
-    return out
+        _put(out, k, int(r.result.status), {
+            "steady_payload_acceleration_m_s2": r.steady_amplitude(),
+            "steady_payload_acceleration_rms_amplitude_m_s2": r.steady_amplitude(metric="rms"),
+            "steady_payload_acceleration_fundamental_m_s2": r.steady_amplitude(
+                metric="fundamental"),
+            "peak_device_force_N": float(np.max(np.abs(r.device_force[m]))),
+            "stick_slip_events": r.result.n_events})
+    return _typed(out)
 
 
 _TRACK_RESULTS = {"fitted_inertance_kg": "kg", "reachable_fraction": "1", "mr_absorbed_J": "J",
@@ -317,19 +328,13 @@ def run_track_rows(spec, rows, seeds, n) -> dict:
     table ``inerter track --summary`` writes), row by row."""
     from .systems import run_track
 
-    out = {k: np.full(n, np.nan) for k in _TRACK_RESULTS}
+    out = _table(_TRACK_RESULTS, n)
     for k in range(n):
         r = run_track(track_of(spec, rows, k), duration=spec.duration, dt=spec.dt)
-        out["status"][k] = int(r.result.status)
         cyc = r.summary()
-        if r.result.status.failed or not len(cyc):
-            continue
-        last = cyc.iloc[-1]
-        for key in _TRACK_RESULTS:
-            if key != "status":
-                out[key][k] = float(last[key])
-    out["status"] = out["status"].astype(np.int64)
-    return out
+        done = not r.result.status.failed and len(cyc)
+        _put(out, k, int(r.result.status), cyc.iloc[-1].astype(float) if done else None)
+    return _typed(out)
 
 
 # ---------------------------------------------------------------------------- table
