@@ -26,14 +26,10 @@ import json
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-
-def _time(fn):
-    t = time.perf_counter()
-    out = fn()
-    return time.perf_counter() - t, out
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_control import _time  # noqa: E402 (the same timer as the single-run benchmark)
 
 
 def main(argv=None):

@@ -909,13 +909,13 @@ def ride(controller, road_class, speed, duration, seed, model, c_sky, c_ground, 
                    alpha=alpha, target_inertance=target_inertance)
     m = res.metrics()
     m.update(road_class=road_class.upper(), speed_m_s=speed, duration_s=duration, seed=seed)
-    law = {"skyhook": ("c_sky",), "skyhook-onoff": ("c_sky",), "groundhook": ("c_ground",),
-           "hybrid": ("c_sky", "c_ground", "alpha"),
-           "inertance": ("target_inertance",)}.get(controller, ())
-    given = {"c_sky": (c_sky, "c_sky_Ns_per_m"), "c_ground": (c_ground, "c_ground_Ns_per_m"),
-             "alpha": (alpha, "alpha"), "target_inertance": (target_inertance,
-                                                             "target_inertance_kg")}
-    m.update({given[k][1]: given[k][0] for k in law})  # (the law's gains, named as in sweep rows)
+    from .ride import LAW_GAINS
+    from .sweep_systems import system
+
+    given = {"c_sky": c_sky, "c_ground": c_ground, "alpha": alpha,
+             "target_inertance": target_inertance}
+    columns = system("ride").options  # (the law's gains, named as in sweep rows)
+    m.update({columns[k].column: given[k] for k in LAW_GAINS.get(controller, ())})
     write_text(dumps_json(m, "the ride's metrics"), output)
     if timeseries:
         write_csv(res.to_frame(), timeseries)

@@ -27,11 +27,14 @@ from .excitation import check_road_rate, iso8608_road
 from .network import Network
 from .systems import SAIModel, coulomb_sai, sai_network
 
-__all__ = ["CONTROLLERS", "QuarterCar", "quarter_car_network", "lqr_gain", "make_controller",
+__all__ = ["CONTROLLERS", "LAW_GAINS", "QuarterCar", "quarter_car_network", "lqr_gain", "make_controller",
            "RideResult", "run_ride", "run_rides"]
 
 CONTROLLERS = ("none", "passive", "skyhook", "skyhook-onoff", "groundhook", "hybrid",
                "clipped-optimal", "inertance")
+#: the keywords of :func:`make_controller` each law reads (its gains)
+LAW_GAINS = {"skyhook": ("c_sky",), "skyhook-onoff": ("c_sky",), "groundhook": ("c_ground",),
+             "hybrid": ("c_sky", "c_ground", "alpha"), "inertance": ("target_inertance",)}
 
 
 @dataclass(frozen=True)
