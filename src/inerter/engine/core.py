@@ -317,11 +317,8 @@ def simulate_batch(
     if controller is not None:
         return _controlled_batch(packed, controller, solver_, n_out, h, dt, substeps, t0,
                                  duration)
-    nb, nf, ng = packed.n_runs, ref.n_free, ref.n_groups
-    y2, mode2 = packed.initial(t0)
-    out3 = empty_trace(n_out + 1, nf, ng, lead=(nb,), nh=ref.n_hysteretic)
-    probe3 = empty_trace(1, nf, ng, lead=(nb,), nh=ref.n_hysteretic)
-    counters = np.zeros((nb, 4), dtype=np.int64)
+    nb = packed.n_runs
+    y2, mode2, out3, probe3, counters = _batch_arrays(packed, n_out, t0)
     start = _time.perf_counter()
     solver_.run_batch(packed, t0, h, n_out * substeps, substeps, y2, mode2, out3, counters,
                       probe3)
@@ -334,6 +331,16 @@ def simulate_batch(
         results.append(finish(s, t, Trace(*(a[r] for a in out3)), BOUNDS, UHIST,
                               counters[r], wall))
     return results
+
+
+def _batch_arrays(packed, n_out, t0):
+    """A batch's initial states and modes, its traces of ``n_out + 1`` rows and its
+    one-row probes, and its counters (one row per run)."""
+    ref, nb = packed.ref, packed.n_runs
+    y2, mode2 = packed.initial(t0)
+    out3 = empty_trace(n_out + 1, ref.n_free, ref.n_groups, lead=(nb,), nh=ref.n_hysteretic)
+    probe3 = empty_trace(1, ref.n_free, ref.n_groups, lead=(nb,), nh=ref.n_hysteretic)
+    return y2, mode2, out3, probe3, np.zeros((nb, 4), dtype=np.int64)
 
 
 def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substeps, t0,
@@ -358,11 +365,8 @@ def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substep
     ref = packed.ref
     n_steps = n_out * substeps
     m = sample_steps(ctrls[0], h, n_steps)
-    nf, ng, nh = ref.n_free, ref.n_groups, ref.n_hysteretic
-    y2, mode2 = packed.initial(t0)
-    out3 = empty_trace(n_out + 1, nf, ng, lead=(nb,), nh=nh)
-    probe3 = empty_trace(1, nf, ng, lead=(nb,), nh=nh)
-    counters = np.zeros((nb, 4), dtype=np.int64)
+    nh = ref.n_hysteretic
+    y2, mode2, out3, probe3, counters = _batch_arrays(packed, n_out, t0)
     bounds2 = np.array(packed.bounds, dtype=float)  # (per element; the kernel's per group)
     uforce2 = np.array(packed.uforce2, dtype=float)
     kb2 = np.ascontiguousarray(packed.bounds2, dtype=float)
