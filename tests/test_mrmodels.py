@@ -341,3 +341,34 @@ def test_lugre_on_the_real_record():
     e = {m: fit_model(m, rec, train=tr, validate=va).nrmse_validation
          for m in ("bingham", "dahl", "lugre")}
     assert e["lugre"] < e["dahl"] < 0.75 * e["bingham"], e
+
+
+def test_a_fit_never_integrates_with_more_substeps_than_its_bound(monkeypatch):
+    """``max_substeps``: a candidate too stiff for the record's sampling is answered by a
+    penalty, not integrated (a LuGre fit on the shipped sample took 464 s without it);
+    the fit still ends, and a parameter that ends on its bound has no standard error."""
+    import inerter.mrmodels as mm
+    from inerter.report import DYKE_COLUMNS
+    from inerter.samples import sample_path
+
+    rec = read_record(sample_path("mr_damper_spencer.csv"), columns=DYKE_COLUMNS)
+    k = int(1.0 * rec.sample_rate)
+    rec = Record("first second", rec.time[:k], rec.x1[:k], rec.force[:k],
+                 velocity=rec.velocity[:k], voltage=rec.voltage[:k])
+    used = []
+    real = mm.model_force
+
+    def counting(*args, substeps=None, **kw):
+        used.append(substeps)
+        return real(*args, substeps=substeps, **kw)
+
+    monkeypatch.setattr(mm, "model_force", counting)
+    fit = mm.fit_model("lugre", rec, train=slice(0, 600), validate=slice(600, k),
+                       max_substeps=3, starts=1)
+    calls = [u for u in used[:-2]]  # (the last two: the final train and validation runs)
+    assert calls and max(calls) <= 3
+    assert fit.nrmse_train < 0.5
+    for name in fit.at_bound:
+        assert fit.stderr[name] is None and fit.to_dict()["parameters"][name]["at_bound"]
+    with pytest.raises(InerterValueError, match="max_substeps"):
+        mm.fit_model("dahl", rec, max_substeps=0)

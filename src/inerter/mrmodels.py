@@ -225,17 +225,29 @@ def auto_substeps(model: str, params, time, velocity, voltage=None, *,
     spec = _spec(model)
     if spec.name == "bingham":
         return 1
-    p = dict(zip(spec.params, _param_vector(spec, params)))
+    n = _substeps(spec, _param_vector(spec, params), *_drive_extent(time, velocity, voltage),
+                  courant)
+    if n > 10_000:
+        raise InerterValueError(f"model {model!r}: these parameters need {n} steps per sample "
+                                "(the model is too stiff for the record's sampling).")
+    return n
+
+
+def _drive_extent(time, velocity, voltage) -> tuple:
+    """(longest sampling interval [s], max |velocity| [m/s], max |voltage| [V])."""
     t = np.asarray(time, dtype=float)
     h = float(np.max(np.diff(t))) if t.size > 1 else 0.0
     vmax = float(np.max(np.abs(velocity))) if np.size(velocity) else 0.0
     umax = float(np.max(np.abs(voltage))) if voltage is not None and np.size(voltage) else 0.0
-    rate = _hy.rate_bound(spec.name, p, vmax, 0.0, umax)
-    n = int(math.ceil(rate * h / courant)) if math.isfinite(rate) else 1_000_000
-    if n > 10_000:
-        raise InerterValueError(f"model {model!r}: these parameters need {n} steps per sample "
-                                "(the model is too stiff for the record's sampling).")
-    return max(1, n)
+    return h, vmax, umax
+
+
+def _substeps(spec: _Model, p: np.ndarray, h: float, vmax: float, umax: float,
+              courant: float = 2.0) -> int:
+    if spec.name == "bingham":
+        return 1
+    rate = _hy.rate_bound(spec.name, dict(zip(spec.params, p)), vmax, 0.0, umax)
+    return max(1, int(math.ceil(rate * h / courant)) if math.isfinite(rate) else 1_000_000)
 
 
 def _spec(model) -> _Model:
@@ -286,14 +298,17 @@ class ModelFit:
     message: str = ""
     stderr: dict = field(default_factory=dict)
     held: tuple = ()
+    at_bound: tuple = ()
 
     def to_dict(self) -> dict:
-        """JSON-ready: ``parameters`` (value, stderr, unit; ``held`` ones have no stderr),
-        the errors and criteria."""
+        """JSON-ready: ``parameters`` (value, stderr, unit; ``held`` ones and those that
+        ended on a bound of theirs, ``at_bound``, have no stderr: the linearisation that
+        gives one does not hold at an active bound), the errors and criteria."""
         return {
             "model": self.model,
             "parameters": {k: {"value": v, "stderr": self.stderr.get(k), "unit": self.units[k],
-                               "held": k in self.held} for k, v in self.values.items()},
+                               "held": k in self.held, "at_bound": k in self.at_bound}
+                           for k, v in self.values.items()},
             "nrmse_train": self.nrmse_train,
             "nrmse_validation": self.nrmse_validation,
             "aic": self.aic,
@@ -316,7 +331,8 @@ class ModelFit:
                    d.get("aic", math.nan), d.get("bic", math.nan), int(d.get("n_train", 0)),
                    float(d.get("fit_time_s", 0.0)), d.get("message", ""),
                    {k: d["parameters"][k].get("stderr") for k in spec.params},
-                   tuple(k for k in spec.params if d["parameters"][k].get("held")))
+                   tuple(k for k in spec.params if d["parameters"][k].get("held")),
+                   tuple(k for k in spec.params if d["parameters"][k].get("at_bound")))
 
     def force(self, time, displacement, velocity, voltage=None, substeps: int | None = None):
         """This model's force [N] along a motion (see :func:`model_force`)."""
@@ -333,7 +349,8 @@ DEFAULT_FIXED = {"bingham": (), "bouc-wen": ("A",), "spencer": ("A",), "dahl": (
 def fit_model(model: str, record, *, train: slice | None = None,
               validate: slice | None = None, start: dict | None = None, substeps: int | None = None,
               starts: int = 3, seed: int = 0, fixed: tuple | None = None,
-              global_stage: bool = False, global_iterations: int = 30) -> ModelFit:
+              global_stage: bool = False, global_iterations: int = 30,
+              max_substeps: int | None = None) -> ModelFit:
     """Fit ``model`` to a record's force (``record``: an :class:`~inerter.io.Record` with
     a velocity, and a voltage for the voltage-dependent models) by
     :func:`scipy.optimize.least_squares` within the model's bounds, from ``start`` (by
@@ -347,7 +364,16 @@ def fit_model(model: str, record, *, train: slice | None = None,
     differential_evolution`, ``global_iterations`` generations) first searches a box
     around the start, a decade either way for each positive parameter (``x0``, ``f0``
     and ``beta`` within their bounds or ±10 x the start's scale), on a subsample of
-    the training data; its best point is then one more start of the least squares."""
+    the training data; its best point is then one more start of the least squares.
+
+    Each evaluation is held to ``max_substeps`` Runge–Kutta steps per sample (default
+    eight times what the start needs, at least 256; with ``substeps`` given, that many):
+    parameters whose rates would need more — a hysteretic variable that settles well
+    within one sample, which the record cannot resolve — get a residual that grows with
+    the steps they would need, so the search turns back instead of spending minutes on
+    ever stiffer equations (on the shipped ``mr_damper_spencer.csv`` a LuGre fit took
+    464 s without the bound, 36 s with it, to the same NRMSE; on the real record no fit
+    reaches the bound)."""
     from scipy.optimize import least_squares
 
     spec = _spec(model)
@@ -381,9 +407,19 @@ def fit_model(model: str, record, *, train: slice | None = None,
         p[free] = q * scale
         return p
 
+    extent = _drive_extent(t[sl], v[sl], volt[sl])
+    cap = max(256, 8 * _substeps(spec, p0, *extent)) if max_substeps is None else max_substeps
+    if not isinstance(cap, (int, np.integer)) or cap < 1:
+        raise InerterValueError(f"`max_substeps` must be an integer >= 1, got {max_substeps!r}.")
+
     def resid(q):
+        n_sub = substeps
+        if n_sub is None:
+            n_sub = _substeps(spec, full(q), *extent)
+            if n_sub > cap:  # (too stiff for the record: a penalty that grows with it)
+                return np.full(sl.stop - sl.start, 10.0 * math.log(n_sub / cap) + 10.0)
         try:
-            f = model_force(model, full(q), t[sl], x[sl], v[sl], volt[sl], substeps=substeps)
+            f = model_force(model, full(q), t[sl], x[sl], v[sl], volt[sl], substeps=n_sub)
         except InerterValueError:
             return np.full(sl.stop - sl.start, 1e6)
         return (f - F[sl]) / np.std(F[sl])
@@ -414,8 +450,9 @@ def fit_model(model: str, record, *, train: slice | None = None,
     s2 = 2.0 * best.cost / dof
     stderr = dict.fromkeys(spec.params)
     cov = np.linalg.pinv(best.jac.T @ best.jac) * s2
+    at_bound = tuple(str(n_) for n_, a in zip(np.array(spec.params)[free], best.active_mask) if a)
     for n_, se in zip(np.array(spec.params)[free], np.sqrt(np.abs(np.diag(cov))) * scale):
-        stderr[str(n_)] = float(se)
+        stderr[str(n_)] = None if str(n_) in at_bound else float(se)
     values = dict(zip(spec.params, map(float, p)))
     f_tr = model_force(model, p, t[sl], x[sl], v[sl], volt[sl], substeps=substeps)
     m = sl.stop - sl.start
@@ -435,7 +472,8 @@ def fit_model(model: str, record, *, train: slice | None = None,
                             substeps=substeps)
         e_va = nrmse(F[va], f_all[va - whole.start])
     return ModelFit(model, values, dict(zip(spec.params, spec.units)), e_tr, e_va, aic, bic, m,
-                    wall, best.message, stderr=stderr, held=tuple(sorted(held)))
+                    wall, best.message, stderr=stderr, held=tuple(sorted(held)),
+                    at_bound=at_bound)
 
 
 @dataclass
@@ -474,6 +512,12 @@ class ModelComparison:
             va = "-" if f.nrmse_validation is None else f"{f.nrmse_validation:.3f}"
             rows.append(f"| {m} | {len(f.values) - len(f.held)} | {f.nrmse_train:.3f} | {va} | "
                         f"{f.aic:.0f} | {f.bic:.0f} | {f.fit_time_s:.1f} |")
+        bound = [f"{m}: {', '.join(f.at_bound)}" for m, f in self.fits.items() if f.at_bound]
+        if bound:
+            rows.append("")
+            rows.append("Parameters that ended on a bound (no standard error; the data "
+                        "pushed them to the edge of the physical range): "
+                        + "; ".join(bound) + ".")
         where = (f"the last {self.validation[1] - self.validation[0]} samples"
                  if self.validation and not self.validation_record
                  else (self.validation_record or "none"))
