@@ -21,9 +21,11 @@ def spec(**kw):
 
 @pytest.mark.parametrize("design", ["random", "lhs", "sobol", "grid"])
 def test_designs_are_reproducible_and_inside_the_ranges(design):
-    a, b = samples(spec(design=design)), samples(spec(design=design))
+    n = 8 if design == "grid" else 12  # (a grid over three ranges: 2^3 points)
+    a, b = samples(spec(design=design, samples=n)), samples(spec(design=design, samples=n))
     for k in a:
         np.testing.assert_array_equal(a[k], b[k])
+        assert a[k].size == n
     assert a["amplitude"].min() >= 0.01 and a["amplitude"].max() <= 0.03
 
 
@@ -138,6 +140,8 @@ def test_dask_local_cluster_gives_the_same_results(tmp_path, dask_scheduler):
     ({"amplitude": "abc"}, {}, "LO:HI"),
     ({"amplitude": "0.02"}, {"design": "magic"}, "design"),
     ({"inertance": "0:800"}, {}, "inertance.*> 0"),
+    ({"amplitude": "0.01:0.03", "frequency": "0.5:2"}, {"samples": 10, "design": "grid"},
+     "10 is not a full grid over 2 ranges.*9 or 16"),
 ])
 def test_bad_specifications(ranges, kw, match):
     with pytest.raises(InerterValueError, match=match):

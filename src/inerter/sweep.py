@@ -123,6 +123,13 @@ class SweepSpec:
             raise InerterValueError(f"`samples` must be a positive integer, got {self.samples!r}.")
         if self.design not in DESIGNS:
             raise InerterValueError(f"`design` must be one of {DESIGNS}, got {self.design!r}.")
+        d = len(self.ranges)
+        if self.design == "grid" and d and round(self.samples ** (1.0 / d)) ** d != self.samples:
+            per = max(1, int(self.samples ** (1.0 / d)))
+            near = sorted({per ** d, (per + 1) ** d} - {0})
+            raise InerterValueError(
+                f"`samples` {self.samples} is not a full grid over {d} ranges: a grid has "
+                f"points-per-axis^{d} samples (e.g. {' or '.join(map(str, near))}).")
         if self.duration is None:
             object.__setattr__(self, "duration", sys_.duration)
         if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration)
