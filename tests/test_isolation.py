@@ -310,3 +310,16 @@ def test_default_isolator_takes_the_device_chain_and_matches_the_independent_sol
     # isolator (0.69 Hz) is above its resonance, where more damping transmits more
     paper = run_isolator(IsolatorSetup(sai=SAIModel(friction=310.0, model="ideal")), duration=6.0)
     assert res.steady_amplitude() > paper.steady_amplitude() * 1.05
+
+
+def test_run_frames_equals_run_frame_for_mixed_devices_and_record_lengths():
+    """Frames of different devices and motions of different lengths in one call: grouped
+    into compiled batches by structure and grid, each result bitwise its own run."""
+    from inerter.structures import ShearFrame, kanai_tajimi, run_frame, run_frames
+
+    a, b = kanai_tajimi(duration=4.0, seed=1), kanai_tajimi(duration=5.0, seed=2)
+    cases = [(ShearFrame(), a), (ShearFrame(device="sai"), b), (ShearFrame(device="tid"), a),
+             (ShearFrame(device="sai", device_storey=2), a), (ShearFrame(device="sai"), a)]
+    for (frame, motion), res in zip(cases, run_frames(cases)):
+        one = run_frame(frame, motion)
+        assert np.array_equal(res.result.x, one.result.x) and np.array_equal(res.time, one.time)

@@ -401,13 +401,24 @@ def _frame_case(frame, motion, duration, dt, substeps):
                                           "t0": float(motion.time[0]), "substeps": substeps}
 
 
+def _shape(net) -> tuple:
+    """What must be alike for runs to share one compiled batch: the nodes (and which
+    carry mass), the elements' kinds and ends, the sources' kinds; not the values."""
+    return (tuple((n, node.mass > 0) for n, node in net.nodes.items()),
+            tuple((k, type(e).__name__, e.i, e.j, getattr(e, "model", None))
+                  for k, e in net.elements.items()),
+            tuple((n, type(v).__name__) for n, v in net.prescribed.items()),
+            tuple((n, type(v).__name__) for n, v in net.forces.items()))
+
+
 def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
-    """Many frames, each under its ground motion (``cases``: ``(frame, motion)`` pairs
-    of one structure: the same storeys and device, any values), side by side on every
-    core; each result is the :func:`run_frame` of its pair (the same compiled run).
-    Pairs whose runs share a grid (motions of one start and length, the same substeps)
-    run in one compiled call each: records of different lengths simply make several
-    calls.  ``controller``: one for every run, or one per run."""
+    """Many frames, each under its ground motion (``cases``: ``(frame, motion)`` pairs,
+    any storeys, devices and values), side by side on every core; each result is the
+    :func:`run_frame` of its pair (the same compiled run).  Pairs of one structure (the
+    same storeys and device) whose runs share a grid (motions of one start and length,
+    the same substeps) run in one compiled call each: records of different lengths or
+    frames with different devices simply make several calls.  ``controller``: one for
+    every run, or one per run."""
     from .engine.core import simulate_batch
 
     cases = list(cases)
@@ -418,9 +429,9 @@ def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
     runs = [_frame_case(f, m, None, dt, None) for f, m in cases]
     groups: dict = {}
     for k, (_, kw) in enumerate(runs):
-        groups.setdefault(tuple(sorted(kw.items())), []).append(k)
+        groups.setdefault((tuple(sorted(kw.items())), _shape(runs[k][0])), []).append(k)
     out = [None] * len(cases)
-    for key, ks in groups.items():
+    for (key, _), ks in groups.items():
         law = [ctrls[k] for k in ks] if ctrls[ks[0]] is not None else None
         res = simulate_batch([runs[k][0] for k in ks], controller=law, **dict(key))
         for k, r in zip(ks, res):
