@@ -1239,7 +1239,33 @@ def reproduce(output, mr_record, mr_columns):
     click.echo(f"wrote {path}")
 
 
+@cli.command()
+@click.argument("names", nargs=-1)
+@click.option("--output", type=click.Path(file_okay=False), default=None,
+              help="Folder to copy the sample files into (created if need be); without it "
+              "the samples are listed.")
+def samples(names, output):
+    """The sample data shipped with the package (rig records, a PEER AT2 ground motion, a
+    ride time series, an MR-damper record): listed, or copied into --output (all of them,
+    or the NAMES given), so that every example of the README runs from an empty folder."""
+    from .samples import SAMPLES, copy_samples, sample_path
+
+    for n in names:
+        sample_path(n)  # (an unknown name: one line naming the choices)
+    if output is None:
+        for n in names or SAMPLES:
+            click.echo(f"{n:<28s} {SAMPLES[n]}")
+        return
+    paths = copy_samples(output, names)
+    click.echo(f"wrote {len(paths)} sample file(s) into {output}/: "
+               + ", ".join(p.name for p in paths))
+
+
 def main():  # console-script entry point
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:  # (files only: no window, no GUI toolkit)
+        matplotlib.use("Agg")
     cli.main()
 
 

@@ -9,13 +9,8 @@ __all__ = ["rig_loops", "force_time", "fit_overlay", "tracking_figure",
 
 
 def _mpl():
-    import matplotlib
-
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps"):
-        try:
-            matplotlib.use("Agg", force=False)
-        except Exception:  # pragma: no cover
-            pass
+    """pyplot, in whatever backend the user has (a script's ``plt.show()`` opens its
+    windows; the command line picks the non-interactive Agg itself, :func:`inerter.cli.main`)."""
     import matplotlib.pyplot as plt
 
     return plt
