@@ -22,7 +22,7 @@ __all__ = [
     "stepped_sine",
 ]
 
-#: b' = F/Δa is masked where |Δa| is below this fraction of its peak over the run.
+#: b' = F/Δa is masked where ``|Δa|`` is below this fraction of its peak over the run.
 MASK_FRACTION = 0.05
 
 

@@ -4,6 +4,7 @@ Every signal is a frozen, self-checking dataclass with
 
 * ``evaluate(t)`` → ``(x, v, a)`` arrays: value and its first two time derivatives
   (for a force signal only ``x`` is used);
+
 and nothing else: how the engine encodes each kind for its kernels is the engine's
 business (:mod:`inerter.engine._sources`), so this module imports no engine code.
 

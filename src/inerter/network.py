@@ -19,7 +19,7 @@ ForceElement   ``u`` (commanded)         ``force`` u [N]
 Hysteretic     ``F(Δ, Δ', s)``, internal ``model`` (``"bouc-wen"``, ``"spencer"``,
                states ``s``              ``"dahl"``, ``"lugre"``), ``params``,
                                          ``command`` (V or A)
-Backlash       ``k·(Δ ∓ g/2) + c·Δ'``     ``gap`` g [m], contact ``k`` [N/m],
+Backlash       ``k·(Δ ∓ g/2) + c·Δ'``    ``gap`` g [m], contact ``k`` [N/m],
                beyond ``|Δ| ≥ g/2``,     ``c`` [N·s/m]
                else 0
 ============== ========================= ==========================================

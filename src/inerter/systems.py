@@ -711,7 +711,7 @@ class IsolatorResult:
 
     def steady_amplitude(self, cycles: int = 2, metric: str = "peak") -> float:
         """The payload acceleration over the last ``cycles`` periods [m/s²]: its ``"peak"``
-        |a|, its ``"rms"`` times √2 (a sine's amplitude), or the amplitude of its
+        ``|a|``, its ``"rms"`` times √2 (a sine's amplitude), or the amplitude of its
         ``"fundamental"`` (least squares at the drive frequency)."""
         from .analysis import harmonic_amplitude
 

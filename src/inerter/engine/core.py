@@ -412,7 +412,7 @@ def steady_cycle(
 
     The batched exact kernel: runs side by side in blocks of lanes (vectorised), every
     core busy, no time series kept.  Per run ``r``, over ``[t_end − window[r], t_end]``
-    with ``t_end = t0 + duration``: ``peak_force_N`` (largest |F| on the exact flow),
+    with ``t_end = t0 + duration``: ``peak_force_N`` (largest ``|F|`` on the exact flow),
     ``rms_force_N``, ``dissipated_energy_J`` (work of the dampers and friction
     elements), ``equivalent_inertance_kg`` (least squares ``F ≈ b·a``, i.e.
     ``∫F·a / ∫a²``), ``status`` and ``n_events``, where ``F`` is the force on

@@ -278,7 +278,7 @@ class SteadyCycleResult:
     Attributes
     ----------
     peak_force_N : ndarray
-        Largest |F| on the exact flow in the window [N].
+        Largest ``|F|`` on the exact flow in the window [N].
     rms_force_N : ndarray
         RMS of F over the window [N].
     dissipated_energy_J : ndarray
