@@ -33,7 +33,8 @@ isolator), :mod:`inerter.controllers`, :mod:`inerter.identify`, :mod:`inerter.ri
 (``run_ride``, and ``run_rides`` batched), :mod:`inerter.structures` (``run_frame``,
 ``run_frames``), :mod:`inerter.comfort`, :mod:`inerter.analysis`, :mod:`inerter.sweep`
 (``SweepSpec(system=...)``, ``run_sweep``; each system's options and metrics in
-:mod:`inerter.sweep_systems`), :mod:`inerter.report`, :mod:`inerter.io`; the independent reference
+:mod:`inerter.sweep_systems`), :mod:`inerter.report`, :mod:`inerter.io`, :mod:`inerter.samples` (the sample data shipped
+with the package: ``sample_path``, ``copy_samples``); the independent reference
 solvers in :mod:`inerter.testing`.  The command line (``inerter --help``) is a thin layer
 over these.
 
