@@ -226,6 +226,10 @@ def test_the_envelope_is_the_best_fixed_current_and_agrees_with_a_simulation():
     np.testing.assert_array_equal(env["envelope"], env["rms"][np.arange(f.size), j])
     # the SAI helps near resonance, not above it (its inerter transmits b/(m+b))
     assert env["helps"][1] and not env["helps"][3]
+    # where several currents tie to round-off (every one locks the device at 0.2 Hz), the
+    # least of them is the envelope's current, not whichever round-off favours
+    low = semi_active_envelope([0.2, 0.3], cur)  # (old argmin: 0 A, then 0.2 A)
+    assert np.ptp(low["rms"]) < 1e-6 and np.all(low["envelope_current_A"] == 0.0)
     assert env["envelope"][3] == pytest.approx(600.0 / (557.0 + 600.0), rel=0.05)
     # one point against a plain simulation (DOP853, stick-slip events), RMS over 2 cycles
     fk, ck = 1.0, 0.6

@@ -299,6 +299,11 @@ def stepped_sine(make_network, frequencies, *, output: str, input: str,
     return np.array(out)
 
 
+#: relative difference below which two currents' transmissibilities are the same to the
+#: envelope (the least current of them is reported)
+ENVELOPE_TIE = 1e-9
+
+
 def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
                          stiffness: float = 22000.0, damping: float = 1500.0,
                          amplitude: float = 0.05, device=None, friction: float | None = None,
@@ -324,7 +329,8 @@ def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
 
     Returns a dict of arrays: ``frequency_Hz``, ``current_A``, ``rms`` and ``peak``
     (frequencies × currents), ``envelope`` (the least ``rms`` per frequency),
-    ``envelope_current_A`` (the current that gives it), ``conventional`` (the isolator
+    ``envelope_current_A`` (the current that gives it; of currents within
+    :data:`ENVELOPE_TIE` of it, the least), ``conventional`` (the isolator
     without the device: its linear transmissibility) and ``helps`` (where the envelope is
     below the conventional system).
     """
@@ -374,7 +380,12 @@ def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
                                          window.reshape(F.shape), duration, dt, progress)
     rms = a_rms / (acc / math.sqrt(2.0))
     peak = a_peak / acc
-    best = np.argmin(rms, axis=1)
+    # the least current among those within round-off of the least RMS (below resonance
+    # every current may lock the device and give 1 to round-off: then 0 A is the answer,
+    # not whichever current round-off favours)
+    tie = rms <= np.min(rms, axis=1, keepdims=True) * (1.0 + ENVELOPE_TIE)
+    best = np.argmax(tie & (cur[None, :] == np.min(np.where(tie, cur[None, :], np.inf), axis=1,
+                                                     keepdims=True)), axis=1)
     env = rms[np.arange(f.size), best]
     conv = np.abs(frequency_response(
         isolator_network(IsolatorSetup(mass=mass, stiffness=stiffness, damping=damping,
