@@ -21,7 +21,7 @@ from dataclasses import replace
 import matplotlib.pyplot as plt
 import numpy as np
 
-from inerter import PROTOTYPE, RigResult, RigSetup, SAIModel, rig_network, simulate
+from inerter import PROTOTYPE, RigSetup, SAIModel, run_rig
 from inerter.identify import fit_kinematics
 from inerter.io import read_record
 from inerter.samples import sample_path
@@ -52,9 +52,8 @@ for amp, freq, _ in kin.signal.components:
 sai = replace(SAIModel.from_device(PROTOTYPE, current=rec.current), viscous=0.0)
 setup = RigSetup(amplitude=0.02, frequency=kin.frequency, sai=sai)
 dt = 1e-3
-res = simulate(rig_network(setup, drive=kin.signal), duration=np.ceil(rec.time[-1] / dt) * dt,
-               dt=dt)
-model = np.interp(rec.time, res.time, RigResult(setup, res).force)
+run = run_rig(setup, drive=kin.signal, duration=np.ceil(rec.time[-1] / dt) * dt, dt=dt)
+model = np.interp(rec.time, run.time, run.force)
 resid = rec.force - model
 print(f"mean residual {resid.mean():.1f} N (the 8 N offset, within the noise), RMS about it "
       f"{resid.std():.1f} N = {resid.std() / np.abs(model).max():.1%} of the peak force "

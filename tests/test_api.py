@@ -182,3 +182,16 @@ def test_engine_layers_import_only_downwards_and_files_stay_readable():
     assert not {m for m in _imports(ENGINE.parent / "excitation.py") if "engine" in m}
     for p in ENGINE.rglob("*.py"):
         assert len(p.read_text().splitlines()) <= 900, p
+
+
+def test_run_rig_takes_a_drive_of_its_own():
+    """``run_rig(drive=...)``: the rig under another motion (a measured record's fitted
+    drive), the same run as the network built with it."""
+    from inerter import MultiSine, RigSetup, SAIModel, rig_network, run_rig, simulate
+
+    drive = MultiSine(components=((0.02, 1.0, 0.0), (0.0004, 3.0, 0.4)))
+    setup = RigSetup(sai=SAIModel(mr_force=800.0))
+    r = run_rig(setup, drive=drive, duration=2.0)
+    ref = simulate(rig_network(setup, drive=drive), duration=2.0)
+    assert np.array_equal(r.result.x, ref.x)
+    assert not np.array_equal(r.force, run_rig(setup, duration=2.0).force)

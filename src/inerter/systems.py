@@ -333,8 +333,11 @@ class RigResult:
 
 
 def run_rig(setup: RigSetup | None = None, *, duration: float = 10.0, dt: float = 1e-3,
-            substeps: int = 1, **kwargs) -> RigResult:
-    """Simulate the rig.
+            substeps: int = 1, drive=None, **kwargs) -> RigResult:
+    """Simulate the rig: the setup's sine, or ``drive`` (any displacement
+    :class:`~inerter.excitation.Signal` of the driven end [m], e.g. the fitted motion of a
+    measured record, ``inerter.identify.fit_kinematics(...).signal``); ``kwargs`` go to
+    :func:`~inerter.engine.core.simulate`.
 
     Examples
     --------
@@ -343,7 +346,8 @@ def run_rig(setup: RigSetup | None = None, *, duration: float = 10.0, dt: float 
     True
     """
     setup = setup or RigSetup()
-    res = simulate(rig_network(setup), duration=duration, dt=dt, substeps=substeps, **kwargs)
+    res = simulate(rig_network(setup, drive=drive), duration=duration, dt=dt,
+                   substeps=substeps, **kwargs)
     return RigResult(setup, res)
 
 
