@@ -261,3 +261,21 @@ def test_to_pandas_has_units_in_column_names():
     for col in ("x2_m", "x2_velocity_m_s", "x2_acceleration_m_s2", "ks_force_N", "mr_mode",
                 "energy_balance_J"):
         assert col in df.columns
+
+
+def test_a_recorded_source_finds_its_interval_as_a_bisection_would():
+    """The spline lookup starts at the breakpoints' mean rate and steps to the interval:
+    on uniform, jittered and very uneven grids, at breakpoints, between them and at the
+    ends, it returns the index a bisection (``searchsorted``) gives."""
+    from inerter.engine._sources import _interval
+
+    rng = np.random.default_rng(5)
+    grids = [np.arange(101) * 1e-3, np.sort(np.arange(101) * 1e-3 + rng.uniform(0, 4e-4, 101)),
+             np.concatenate([np.linspace(0, 1e-3, 90), np.linspace(0.01, 10.0, 11)])]
+    for tb in grids:
+        n = tb.size - 1
+        rate = n / (tb[-1] - tb[0])
+        table = np.concatenate([[7.0, 7.0], tb])  # (at an offset, as in a packed table)
+        for tt in np.concatenate([tb, rng.uniform(tb[0], tb[-1], 300)]):
+            want = min(int(np.searchsorted(tb, tt, side="right")) - 1, n - 1)
+            assert _interval(table, 2, n, tt, rate) == want, (tt, n)

@@ -50,9 +50,11 @@ _ENCODERS = {
     MultiSine: lambda s: (
         SRC_MULTISINE, _params(0.0, len(s.components), 0.0, s.offset),
         np.array([[a, 2 * math.pi * f, p] for a, f, p in s.components]).ravel()),
-    # breakpoints, then the spline's 4 x n coefficients (highest power first)
+    # breakpoints, then the spline's 4 x n coefficients (highest power first); the third
+    # parameter, the breakpoints' mean rate [1/s], is where the lookup starts looking
     Recorded: lambda s: (
-        SRC_SPLINE, _params(0.0, s.time.size - 1),
+        SRC_SPLINE, _params(0.0, s.time.size - 1,
+                            (s.time.size - 1) / float(s.time[-1] - s.time[0])),
         np.concatenate([s.time, np.ascontiguousarray(s.spline.c).ravel()])),
 }
 
@@ -85,6 +87,37 @@ def _src_simple(kind, p0, p1, p2, p3, t):
         return p0 + p1 * dt + 0.5 * p2 * dt * dt, p1 + p2 * dt, p2
     # SRC_CONSTANT
     return p0, 0.0, 0.0
+
+
+@njit(inline="always")
+def _interval(table, off, n, tt, rate):
+    """The interval of breakpoints ``table[off: off + n + 1]`` that holds ``tt`` (in
+    ``[table[off], table[off + n]]``): the largest ``i < n`` with ``table[off + i] <= tt``,
+    the very index a bisection finds.  The look starts where ``rate`` (breakpoints per
+    second) puts it — on a uniform grid (a road, a record) the right interval or its
+    neighbour, so the lookup is O(1) instead of a bisection over the whole record — and
+    falls back to bisection when the guess is more than a few intervals off."""
+    g = int((tt - table[off]) * rate) if rate > 0.0 else 0
+    if g > n - 1:
+        g = n - 1
+    elif g < 0:
+        g = 0
+    for _ in range(4):
+        if g < n - 1 and table[off + g + 1] <= tt:
+            g += 1
+        elif g > 0 and table[off + g] > tt:
+            g -= 1
+        else:
+            return g
+    lo = 0
+    hi = n
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if table[off + mid] <= tt:
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 @njit
@@ -121,14 +154,7 @@ def _src_eval(kind, par, po, table, to, t):
     elif tt >= tbn:
         tt = tbn
         hold = t > tbn
-    lo = 0
-    hi = n
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if table[off + mid] <= tt:
-            lo = mid
-        else:
-            hi = mid
+    lo = _interval(table, off, n, tt, par[po + 2])
     d = tt - table[off + lo]
     cbase = off + n + 1
     c3 = table[cbase + lo]
