@@ -336,8 +336,9 @@ def run_rig(setup: RigSetup | None = None, *, duration: float = 10.0, dt: float 
             substeps: int = 1, drive=None, **kwargs) -> RigResult:
     """Simulate the rig: the setup's sine, or ``drive`` (any displacement
     :class:`~inerter.excitation.Signal` of the driven end [m], e.g. the fitted motion of a
-    measured record, ``inerter.identify.fit_kinematics(...).signal``); ``kwargs`` go to
-    :func:`~inerter.engine.core.simulate`.
+    measured record, ``inerter.identify.fit_kinematics(...).signal``: the setup's
+    ``frequency`` then only sets the cycle that ``RigResult.steady`` measures); ``kwargs``
+    go to :func:`~inerter.engine.core.simulate`.
 
     Examples
     --------
