@@ -39,7 +39,9 @@ def _outputs(cmd: str) -> set:
 
 
 def _inputs(cmd: str) -> set:
-    return {w for w in cmd.split()[2:] if re.fullmatch(r"[\w.-]+\.(csv|json)", w)}
+    """The files a row reads (named on its line and not among its own outputs)."""
+    return {w for w in cmd.split()[2:]
+            if re.fullmatch(r"[\w.-]+\.(csv|json)", w)} - _outputs(cmd)
 
 
 def _env():
@@ -62,28 +64,39 @@ def test_the_table_starts_by_copying_the_samples_and_every_input_is_made_before_
 
     made = set(SAMPLES) | set(NOT_SHIPPED)
     for cmd in ROWS:
-        missing = {f for f in _inputs(cmd) - made - _outputs(cmd)}
+        missing = _inputs(cmd) - made
         assert not missing, f"{cmd!r} reads {missing}, which no earlier row writes"
         made |= _outputs(cmd)
 
 
+def _chain(index: int) -> list:
+    """The earlier rows whose outputs row ``index`` reads (and theirs), in order."""
+    chain, need = [], _inputs(ROWS[index])
+    for earlier in reversed(ROWS[1:index]):
+        if need & _outputs(earlier):
+            chain.insert(0, earlier)
+            need = (need - _outputs(earlier)) | _inputs(earlier)
+    return chain
+
+
+#: rows that are run anyway as the first steps of a later row's test
+_IN_A_CHAIN = {r for i in range(1, len(ROWS)) for r in _chain(i)}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("index", range(1, len(ROWS)), ids=lambda i: ROWS[i].split()[1] + str(i))
+@pytest.mark.parametrize("index", [i for i in range(1, len(ROWS)) if ROWS[i] not in _IN_A_CHAIN],
+                         ids=lambda i: ROWS[i].split()[1] + str(i))
 def test_every_readme_table_row_runs_as_written_from_an_empty_folder(index, tmp_path):
     """Row ``index`` in an empty folder after the table's first row (the samples), and
-    after the earlier rows that write the files it reads."""
+    after the earlier rows that write the files it reads (a row that another row reads
+    from runs, and is checked, as a step of that row's test)."""
     cmd = ROWS[index]
     for name, source in NOT_SHIPPED.items():
         if name in cmd.split():
             if not source.exists():
                 pytest.skip(f"{name} is not shipped and not beside the checkout ({source})")
             shutil.copy(source, tmp_path / name)
-    chain, need = [], _inputs(cmd)
-    for earlier in reversed(ROWS[1:index]):
-        if need & _outputs(earlier):
-            chain.insert(0, earlier)
-            need = (need - _outputs(earlier)) | _inputs(earlier)
-    for step in [ROWS[0], *chain, cmd]:
+    for step in [ROWS[0], *_chain(index), cmd]:
         p = _sh(step, tmp_path)
         assert p.returncode == 0, f"{step}\n{p.stderr[-2000:]}"
         assert "Traceback" not in p.stderr
