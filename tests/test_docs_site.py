@@ -105,13 +105,13 @@ def test_every_readme_table_row_runs_as_written_from_an_empty_folder(index, tmp_
         assert target.exists() and (target.is_dir() or target.stat().st_size > 0), out
 
 
-def _python_blocks(page: Path) -> list:
-    """The ``.. code-block:: python`` blocks of an RST page, dedented."""
+def _python_blocks(page: Path, language: str = "python") -> list:
+    """The ``.. code-block:: LANGUAGE`` blocks of an RST page, dedented."""
     import textwrap
 
     lines, blocks, k = page.read_text().splitlines(), [], 0
     while k < len(lines):
-        if lines[k].strip() == ".. code-block:: python":
+        if lines[k].strip() == f".. code-block:: {language}":
             k += 1
             body = []
             while k < len(lines) and (not lines[k].strip() or lines[k].startswith("   ")):
@@ -133,6 +133,20 @@ def test_every_python_block_of_the_docs_runs_as_written(page, tmp_path, monkeypa
     namespace = {"__name__": "__docs__"}
     for block in _python_blocks(page):
         exec(compile(block, f"{page.name}", "exec"), namespace)  # noqa: S102
+
+
+SHELL_PAGES = sorted(p for p in (DOCS / "guide").glob("*.rst") if _python_blocks(p, "bash"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", SHELL_PAGES, ids=lambda p: p.stem)
+def test_every_shell_block_of_the_guide_runs_as_written(page, tmp_path):
+    """A guide page's ``bash`` blocks, in order, in one empty folder (as a reader types
+    them): each command exits 0 and prints no traceback."""
+    for block in _python_blocks(page, "bash"):
+        p = _sh("set -e\n" + block, tmp_path)
+        assert p.returncode == 0, f"{page.name}: {block}\n{p.stderr[-2000:]}"
+        assert "Traceback" not in p.stderr
 
 
 def test_the_guide_has_python_on_every_task_page():
