@@ -60,10 +60,9 @@ for case in RIG_CASES:
 fig, axes = plt.subplots(len(RIG_CASES), 3, figsize=(13, 2.7 * len(RIG_CASES)))
 for row, case in zip(axes, RIG_CASES):
     nl, ideal = runs[case.figure]
-    rig_loops(nl, ideal=ideal, cycles=2, axes=row)
+    rig_loops(nl, ideal=ideal, cycles=2, axes=row, title=f"Fig. {case.figure}: "
+              f"{case.current:g} A, {case.frequency:g} Hz, {case.amplitude * 1e3:g} mm")
     row[2].locator_params(axis="x", nbins=5)
-    row[0].set_title(f"Fig. {case.figure}: {case.current:g} A, {case.frequency:g} Hz, "
-                     f"{case.amplitude * 1e3:g} mm", fontsize=9, loc="left")
 fig.tight_layout()
 
 plt.show()

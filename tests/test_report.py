@@ -135,3 +135,25 @@ def test_the_calibration_basis_is_stated_with_its_numbers():
     assert f"| Coulomb plateau f + F_MR (`plateau`) | {plateau:.0f} | 0.819 |" in text
     assert f"F_MR(1 A) = {PROTOTYPE.max_field_force:.0f} N" in text
     assert f"{PROTOTYPE.coil.inductance:.2f} H" in text
+
+
+def test_rig_loops_in_a_grid_titles_each_row_not_the_figure():
+    """Drawn into a row of a grid, each call titles its row (a figure-wide title would
+    be overwritten by the next row's); on a figure of its own the title is the figure's."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from inerter import RigSetup, SAIModel, run_rig
+    from inerter.plotting import rig_loops
+
+    r = run_rig(RigSetup(sai=SAIModel(mr_force=800.0)), duration=2.0)
+    fig, ax = plt.subplots(2, 3)
+    rig_loops(r, axes=ax[0], title="row 1")
+    rig_loops(r, axes=ax[1], title="row 2")
+    assert [a.get_title(loc="left") for a in ax[:, 0]] == ["row 1", "row 2"]
+    assert fig._suptitle is None
+    own, _ = rig_loops(r, title="alone")
+    assert own._suptitle.get_text() == "alone"
+    plt.close("all")

@@ -44,13 +44,15 @@ def rig_loops(rig, *, ideal=None, cycles: int = 2, axes=None, title: str | None 
     cycles : int
         How many of the last excitation cycles to show.
     axes : sequence of 3 Axes, optional
+        Where to draw (e.g. a row of a grid); ``title`` then titles the row.
 
     Returns
     -------
     (fig, axes)
     """
     plt = _mpl()
-    if axes is None:
+    own = axes is None
+    if own:
         fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     else:
         fig = axes[0].figure
@@ -70,8 +72,10 @@ def rig_loops(rig, *, ideal=None, cycles: int = 2, axes=None, title: str | None 
         ax.set_ylabel("force [kN]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    if title:
+    if title and own:
         fig.suptitle(title, fontsize=11)
+    elif title:  # (a row of a grid: the row's title, not the figure's, which others share)
+        axes[0].set_title(title, loc="left", fontsize=9)
     fig.tight_layout()
     return fig, np.asarray(axes)
 
@@ -171,7 +175,7 @@ def isolator_figure(runs: dict, *, cycles: int = 3, axes=None):
     axes[1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="best")  # (not over the curves where it can help it)
     fig.tight_layout()
     return fig, np.asarray(axes)
 
