@@ -401,16 +401,6 @@ def _frame_case(frame, motion, duration, dt, substeps):
                                           "t0": float(motion.time[0]), "substeps": substeps}
 
 
-def _shape(net) -> tuple:
-    """What must be alike for runs to share one compiled batch: the nodes (and which
-    carry mass), the elements' kinds and ends, the sources' kinds; not the values."""
-    return (tuple((n, node.mass > 0) for n, node in net.nodes.items()),
-            tuple((k, type(e).__name__, e.i, e.j, getattr(e, "model", None))
-                  for k, e in net.elements.items()),
-            tuple((n, type(v).__name__) for n, v in net.prescribed.items()),
-            tuple((n, type(v).__name__) for n, v in net.forces.items()))
-
-
 def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
     """Many frames, each under its ground motion (``cases``: ``(frame, motion)`` pairs,
     any storeys, devices and values), side by side on every core; each result is the
@@ -420,6 +410,7 @@ def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
     frames with different devices simply make several calls.  ``controller``: one for
     every run, or one per run."""
     from .engine.core import simulate_batch
+    from .engine.packing import structure_key
 
     cases = list(cases)
     ctrls = controller if isinstance(controller, (list, tuple)) else [controller] * len(cases)
@@ -429,7 +420,7 @@ def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
     runs = [_frame_case(f, m, None, dt, None) for f, m in cases]
     groups: dict = {}
     for k, (_, kw) in enumerate(runs):
-        groups.setdefault((tuple(sorted(kw.items())), _shape(runs[k][0])), []).append(k)
+        groups.setdefault((tuple(sorted(kw.items())), structure_key(runs[k][0])), []).append(k)
     out = [None] * len(cases)
     for (key, _), ks in groups.items():
         law = [ctrls[k] for k in ks] if ctrls[ks[0]] is not None else None

@@ -25,7 +25,7 @@ from . import _layout as _k
 from ._sources import N_SRC_PAR, SRC_SINE
 from .compile import CompiledSystem, _field_of, compile_network, packed_variants
 
-__all__ = ["Packed", "as_system", "initial_state", "pack"]
+__all__ = ["Packed", "as_system", "initial_state", "pack", "structure_key"]
 
 _SINE_FIELDS = {"amplitude": 0, "frequency": 1, "phase": 2, "offset": 3}
 
@@ -127,25 +127,25 @@ def pack(system, vary: Mapping | None = None) -> Packed:
     )
 
 
+def structure_key(system) -> tuple:
+    """What runs must share to be packed into one batch (only their values may differ):
+    the free and driven nodes, the friction groups, the actuators, the source kinds, the
+    kinematic groups and the matrices' shapes.  Equal keys: one batch."""
+    s = as_system(system)
+    return (tuple(s.free), tuple(s.driven), tuple(s.friction), tuple(s.actuators),
+            tuple(np.asarray(s.src_kind).tolist()), tuple(np.asarray(s.fsrc_kind).tolist()),
+            tuple(np.asarray(s.kinematic).tolist()), tuple(np.asarray(s.group_of).tolist()),
+            tuple(m.shape for m in s.mats))
+
+
 def _same_structure(systems) -> list:
     """The compiled systems, checked to share one structure (only values differ)."""
     syss = [as_system(s) for s in systems]
     if not syss:
         raise InerterValueError("`systems` must not be empty.")
-    ref = syss[0]
+    ref = structure_key(syss[0])
     for k, s in enumerate(syss[1:], 1):
-        same = (
-            s.free == ref.free
-            and s.driven == ref.driven
-            and s.friction == ref.friction
-            and s.actuators == ref.actuators
-            and np.array_equal(s.src_kind, ref.src_kind)
-            and np.array_equal(s.fsrc_kind, ref.fsrc_kind)
-            and np.array_equal(s.kinematic, ref.kinematic)
-            and np.array_equal(s.group_of, ref.group_of)
-            and all(a.shape == b.shape for a, b in zip(s.mats, ref.mats))
-        )
-        if not same:
+        if structure_key(s) != ref:
             raise InerterValueError(f"`systems[{k}]` has a different structure from `systems[0]`.")
     return syss
 
