@@ -1256,12 +1256,11 @@ def samples(names, output):
         for n in names or SAMPLES:
             click.echo(f"{n:<28s} {SAMPLES[n]}")
         return
-    there = {n for n in (names or SAMPLES) if (Path(output) / n).exists()}
-    paths = copy_samples(output, names)
-    new = [p.name for p in paths if p.name not in there]
+    new = [p.name for p in copy_samples(output, names)]
+    there = len(dict.fromkeys(names or SAMPLES)) - len(new)
     click.echo(f"wrote {len(new)} sample file(s) into {output}/"
                + (f": {', '.join(new)}" if new else "")
-               + (f" ({len(there)} already there, the same)" if there else ""))
+               + (f" ({there} already there, the same)" if there else ""))
 
 
 def main():  # console-script entry point

@@ -84,7 +84,7 @@ def _digest(path: Path) -> str:
 
 def copy_samples(folder, names=None) -> list:
     """Copy the sample files ``names`` (default: all) into ``folder`` (created if need
-    be); return the paths written.
+    be); return the paths written (not those already there with the same content).
 
     A file of the same name already there is left alone when it has the same content and
     refused otherwise (an :class:`InerterValueError` naming it, before anything is
@@ -111,7 +111,7 @@ def copy_samples(folder, names=None) -> list:
         for src, dest in todo:
             with atomic_path(dest) as tmp:
                 tmp.write_bytes(src.read_bytes())
-    return [folder / n for n in names]
+    return [dest for _, dest in todo]
 
 
 # ------------------------------------------------------------------ generation
@@ -134,13 +134,6 @@ def _rig_records():
     return out
 
 
-def _write_rig(rec, path: Path) -> None:
-    lines = ["time_s,x1_m,force_N,current_A"]
-    lines += [f"{t:.9f},{x:.8e},{f:.6f},{rec.current:g}"
-              for t, x, f in zip(rec.time, rec.x1, rec.force)]
-    path.write_text("\n".join(lines) + "\n")
-
-
 def _write_at2(path: Path) -> None:
     from .structures import el_centro
 
@@ -156,11 +149,12 @@ def _write_at2(path: Path) -> None:
 
 
 def _write_ride(path: Path) -> None:
+    from .io import write_csv
     from .ride import run_ride
 
     res = run_ride(controller="skyhook", road_class="C", speed=20.0, duration=20.0, seed=1)
     df = res.to_frame().iloc[::2]  # (the run's 1 ms grid, every other sample: 500 Hz)
-    df.to_csv(path, index=False, float_format="%.6g")
+    write_csv(df, path, float_format="%.6g")
 
 
 def _write_mr_damper(path: Path) -> None:
@@ -198,8 +192,10 @@ def make_samples(folder) -> list:
     make_samples('src/inerter/data/samples')"``."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    from .io import write_record
+
     for name, rec in _rig_records().items():
-        _write_rig(rec, folder / name)
+        write_record(rec, folder / name)
     _write_at2(folder / "elcentro_1940_ns.AT2")
     _write_ride(folder / "ride.csv")
     _write_mr_damper(folder / "mr_damper_spencer.csv")
