@@ -105,7 +105,7 @@ def test_every_readme_table_row_runs_as_written_from_an_empty_folder(index, tmp_
         assert target.exists() and (target.is_dir() or target.stat().st_size > 0), out
 
 
-def _python_blocks(page: Path, language: str = "python") -> list:
+def _code_blocks(page: Path, language: str = "python") -> list:
     """The ``.. code-block:: LANGUAGE`` blocks of an RST page, dedented."""
     import textwrap
 
@@ -124,18 +124,18 @@ def _python_blocks(page: Path, language: str = "python") -> list:
 
 
 PAGES = sorted(p for p in DOCS.rglob("*.rst") if "_build" not in p.parts
-               and "auto_examples" not in p.parts and _python_blocks(p))
+               and "auto_examples" not in p.parts and _code_blocks(p))
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(DOCS)))
 def test_every_python_block_of_the_docs_runs_as_written(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     namespace = {"__name__": "__docs__"}
-    for block in _python_blocks(page):
+    for block in _code_blocks(page):
         exec(compile(block, f"{page.name}", "exec"), namespace)  # noqa: S102
 
 
-SHELL_PAGES = sorted(p for p in (DOCS / "guide").glob("*.rst") if _python_blocks(p, "bash"))
+SHELL_PAGES = sorted(p for p in (DOCS / "guide").glob("*.rst") if _code_blocks(p, "bash"))
 
 
 @pytest.mark.slow
@@ -143,7 +143,7 @@ SHELL_PAGES = sorted(p for p in (DOCS / "guide").glob("*.rst") if _python_blocks
 def test_every_shell_block_of_the_guide_runs_as_written(page, tmp_path):
     """A guide page's ``bash`` blocks, in order, in one empty folder (as a reader types
     them): each command exits 0 and prints no traceback."""
-    for block in _python_blocks(page, "bash"):
+    for block in _code_blocks(page, "bash"):
         p = _sh("set -e\n" + block, tmp_path)
         assert p.returncode == 0, f"{page.name}: {block}\n{p.stderr[-2000:]}"
         assert "Traceback" not in p.stderr

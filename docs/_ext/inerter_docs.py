@@ -106,7 +106,6 @@ def cli_rst() -> list:
     from inerter.cli import cli
 
     lines = []
-    ctx = click.Context(cli, info_name="inerter", terminal_width=88, max_content_width=88)
     for name in sorted(cli.commands):
         cmd = cli.commands[name]
         sub = click.Context(cmd, info_name=f"inerter {name}", parent=None,
@@ -115,7 +114,6 @@ def cli_rst() -> list:
         lines += [title, "~" * len(title), "", ".. code-block:: text", ""]
         lines += ["   " + ln if ln.strip() else "" for ln in cmd.get_help(sub).splitlines()]
         lines.append("")
-    del ctx
     return lines
 
 

@@ -384,8 +384,7 @@ def semi_active_envelope(frequencies, currents=None, *, mass: float = 557.0,
     # every current may lock the device and give 1 to round-off: then 0 A is the answer,
     # not whichever current round-off favours)
     tie = rms <= np.min(rms, axis=1, keepdims=True) * (1.0 + ENVELOPE_TIE)
-    best = np.argmax(tie & (cur[None, :] == np.min(np.where(tie, cur[None, :], np.inf), axis=1,
-                                                     keepdims=True)), axis=1)
+    best = np.argmin(np.where(tie, cur[None, :], np.inf), axis=1)
     env = rms[np.arange(f.size), best]
     conv = np.abs(frequency_response(
         isolator_network(IsolatorSetup(mass=mass, stiffness=stiffness, damping=damping,

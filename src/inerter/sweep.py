@@ -123,7 +123,7 @@ class SweepSpec:
             raise InerterValueError(f"`samples` must be a positive integer, got {self.samples!r}.")
         if self.design not in DESIGNS:
             raise InerterValueError(f"`design` must be one of {DESIGNS}, got {self.design!r}.")
-        d = len(self.ranges)
+        d = len(ranges)  # (the resolved ranges: those samples() lays the grid over)
         if self.design == "grid" and d and round(self.samples ** (1.0 / d)) ** d != self.samples:
             per = max(1, int(self.samples ** (1.0 / d)))
             near = sorted({per ** d, (per + 1) ** d} - {0})
