@@ -8,8 +8,9 @@ isolator passive and under inertance tracking with the compensator, tracking thr
 coil, the quarter car under skyhook on a road, a frame under a ground motion, batches,
 ``steady_cycle`` with every kind of ``vary``, a sweep chunk, the identification's
 record simulation) and compares every output array byte for byte (so even the sign of a
-zero counts).  With ``--pairs N`` it then times the single run, the batch and a sweep
-chunk alternately, pair after pair, and prints the median of the pairs' ratios.
+zero counts).  With ``--pairs N`` it then times the single run, the batch, a sweep
+chunk and a 60-s quarter car passive and under the compiled skyhook law alternately,
+pair after pair, and prints the median of the pairs' ratios.
 
     git worktree add /tmp/base HEAD~1        # the version to compare with
     python benchmarks/ab_results.py /tmp/base/src/inerter [--pairs 9] [--only rig,track]
@@ -290,8 +291,17 @@ def _timers(m, n_batch=2000, n_sweep=20000):
     def sweep():
         sw.run_chunk(spec, 0, n_sweep)
 
+    ride = _sub(m, "ride")
+
+    def passive_ride():
+        ride.run_ride(controller="passive", duration=60.0, seed=3)
+
+    def skyhook_ride():  # the compiled law's loop
+        ride.run_ride(controller="skyhook", duration=60.0, seed=3)
+
     return {"single (20 x 10-s rig)": single, "batch (2000 runs)": batch,
-            f"sweep chunk ({n_sweep} runs)": sweep}
+            f"sweep chunk ({n_sweep} runs)": sweep, "60-s ride, passive": passive_ride,
+            "60-s ride, skyhook": skyhook_ride}
 
 
 def _bytes_equal(a, b) -> bool:

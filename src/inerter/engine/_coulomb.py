@@ -67,7 +67,7 @@ def kinematic_mode(w, me, wd):
     return me
 
 
-@njit
+@njit(linked=True)
 def project(DEL, MINVG, Z, nZ, wz, v, off, nf):
     """Set the relative velocities ``wz`` of the candidates ``Z[:nZ]`` to zero: the free
     velocities ``v[off:off + nf]`` minus ``M^-1 G_Z λ``, ``λ = (G_Z' M^-1 G_Z)^-1 w_Z``

@@ -20,10 +20,126 @@ if JIT_ENABLED:
 
     prange = _numba.prange
 
-    def njit(*args, **kwargs):
-        """``numba.njit`` with ``cache=True`` and ``fastmath`` off (events need IEEE)."""
+    def njit(*args, linked=False, **kwargs):
+        """``numba.njit`` with ``cache=True`` and ``fastmath`` off (events need IEEE).
+
+        ``linked=True`` marks a function that only other kernels call (never Python
+        in a hot path): its library gets one of numba's two module pipelines, not both
+        (:func:`_optimise_once`).  ``linked="body"`` marks a ``parallel=True`` kernel
+        whose loop body (and numba's wrapper around it) is treated so, the kernel
+        itself compiled as numba does."""
         kwargs.setdefault("cache", True)
+        if linked and _Compilers is not None:
+            kwargs.setdefault("pipeline_class", _Compilers[linked == "body"])
         return _numba.njit(*args, **kwargs)
+
+    def _optimise_once():
+        """Compile the engine's inner kernels with one LLVM module pipeline, not two.
+
+        numba finalises every function's library by linking in its callees' libraries
+        and running LLVM's O3 module pipeline over the whole twice: once "cheap" (no
+        SLP vectoriser: the inlining that reference-count pruning needs), then in full
+        (with it), then machine code.  So a kernel ``k`` levels down a call chain is
+        optimised ``2k`` times, and the exact kernel's chain (``run_segment`` ->
+        ``_run`` -> ``interval`` -> ``resolve`` -> ``slot`` -> ...) spent most of its
+        first compile there.  A function compiled with ``njit(linked=True)`` gets the
+        first pipeline only, and so do the loop body and its wrapper of a
+        ``parallel=True`` kernel marked ``linked="body"`` (each a library of its own,
+        linked into the kernel: two more levels); everything else, every numba
+        function of a user's own included, is compiled exactly as numba does.
+
+        What runs is each function's own library's code where LLVM did not inline a
+        call (MCJIT resolves the copies a caller links in to the definition loaded
+        first), so the mark goes only where that code is not slower: measured with
+        ``benchmarks/ab_results.py``, the single exact run got faster (0.75 of the
+        time), and the lanes' block loop, which needs the SLP vectoriser (1.5x slower
+        without), is left unmarked.  With ``fastmath`` off LLVM keeps IEEE semantics,
+        so the results are the same bits (``ab_results`` compares every array).  Where
+        numba's internals differ from these (another version), nothing is changed.
+        """
+        from numba.core import codegen, compiler, compiler_machinery, typed_passes
+
+        lib = getattr(codegen, "CPUCodeLibrary", None)
+        full = getattr(lib, "_optimize_final_module", None)
+        if full is None or not hasattr(compiler, "DefaultPassBuilder") or not all(
+                hasattr(typed_passes, n) for n in ("AnnotateTypes", "NativeParforLowering")):
+            return None  # pragma: no cover - another numba
+        in_body = [0]  # > 0 while a kernel marked linked="body" is lowered
+
+        def is_linked(library):
+            if getattr(library, "_inerter_linked", False):
+                return True
+            name = library.name
+            return in_body[0] > 0 and (name == "parallelgufuncwrapper"
+                                       or name.startswith("__numba_parfor_gufunc_"))
+
+        if getattr(lib, "_inerter_full", None) is None:
+            def optimise(self):
+                if not is_linked(self):
+                    return full(self)
+                cg = self._codegen
+                try:
+                    mpm, mpb = cg._module_pass_manager(
+                        loop_vectorize=cg._loopvect, slp_vectorize=False,
+                        opt=cg._opt_level, cost="cheap")
+                except (AttributeError, TypeError):  # pragma: no cover - another numba
+                    return full(self)
+                mpm.run(self._final_module, mpb)
+
+            lib._inerter_full = full
+            lib._optimize_final_module = optimise
+
+        @compiler_machinery.register_pass(mutates_CFG=False, analysis_only=True)
+        class InerterMarkLinked(compiler_machinery.AnalysisPass):
+            _name = "inerter_mark_linked"
+
+            def __init__(self):
+                compiler_machinery.AnalysisPass.__init__(self)
+
+            def run_pass(self, state):
+                if state.library is None:  # (as numba's lowering would create it)
+                    state.library = state.targetctx.codegen().create_library(
+                        state.func_id.func_qualname)
+                    state.library.enable_object_caching()
+                state.library._inerter_linked = True
+                return False
+
+        @compiler_machinery.register_pass(mutates_CFG=True, analysis_only=False)
+        class InerterBodyLinked(typed_passes.NativeParforLowering):
+            _name = "inerter_native_parfor_lowering"
+
+            def run_pass(self, state):
+                in_body[0] += 1
+                try:
+                    return super().run_pass(state)
+                finally:
+                    in_body[0] -= 1
+
+        class LinkedCompiler(compiler.CompilerBase):
+            def define_pipelines(self):
+                if self.state.flags.force_pyobject:  # pragma: no cover - never here
+                    return [compiler.DefaultPassBuilder.define_objectmode_pipeline(
+                        self.state)]
+                pm = compiler.DefaultPassBuilder.define_nopython_pipeline(self.state)
+                pm.add_pass_after(InerterMarkLinked, typed_passes.AnnotateTypes)
+                pm.finalize()
+                return [pm]
+
+        class BodyLinkedCompiler(compiler.CompilerBase):
+            def define_pipelines(self):
+                if self.state.flags.force_pyobject:  # pragma: no cover - never here
+                    return [compiler.DefaultPassBuilder.define_objectmode_pipeline(
+                        self.state)]
+                pm = compiler.DefaultPassBuilder.define_nopython_pipeline(self.state)
+                pm.passes = [(InerterBodyLinked, what)
+                             if cls is typed_passes.NativeParforLowering else (cls, what)
+                             for cls, what in pm.passes]
+                pm.finalize()
+                return [pm]
+
+        return LinkedCompiler, BodyLinkedCompiler
+
+    _Compilers = _optimise_once()
 
     def _serialise_cache_files():
         """Make numba's on-disk cache safe for several processes compiling at once.
@@ -111,7 +227,7 @@ else:  # pragma: no cover - exercised in a subprocess test
         """Identity (plain Python counts references itself)."""
         return arr
 
-    def njit(*args, **kwargs):
+    def njit(*args, linked=False, **kwargs):
         """Identity decorator: the kernels run as plain Python."""
         if len(args) == 1 and callable(args[0]) and not kwargs:
             return args[0]

@@ -79,7 +79,7 @@ def _meas(c, X, nf, nd):
     return nd[c - nf]
 
 
-@njit
+@njit(linked=True)
 def sample(kind, lp, li, t, probe, src_kind, src_par, table, xd, vd, ad, bounds, uforce,
            nu, group_of, kb, LOG, s_log):
     """One sample of the law: measure, command, hold; its values in the row ``s_log`` of
@@ -297,7 +297,7 @@ def run_rk(wk, P, IX, h, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode
     return s, -1
 
 
-@njit(parallel=True)
+@njit(parallel=True, linked="body")
 def run_exact_batch(P2, IX2, ng, h, kb2, bounds2, uforce2, t_start, n_steps, n_sub, m, y2,
                     mode2, out3, counters2, probe3, law, lp2, li, src_kind, src_par2, table2,
                     group_of, nu, BOUNDS3, UHIST3, LOG3, xd2, vd2, ad2, done2):
@@ -317,7 +317,7 @@ def run_exact_batch(P2, IX2, ng, h, kb2, bounds2, uforce2, t_start, n_steps, n_s
         done2[r, 1] = bad
 
 
-@njit(parallel=True)
+@njit(parallel=True, linked="body")
 def run_rk_batch(P2, IX2, A, B, C, h, kb2, bounds2, uforce2, t_start, n_steps, n_sub, m, y2,
                  mode2, out3, counters2, probe3, law, lp2, li, src_kind, src_par2, table2,
                  group_of, nu, BOUNDS3, UHIST3, LOG3, xd2, vd2, ad2, done2):

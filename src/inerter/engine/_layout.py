@@ -155,7 +155,7 @@ def pack(mats, src_kind, src_par, fsrc_kind, fsrc_par, table, kinematic, hkind=(
     return P, IX
 
 
-@njit
+@njit(linked=True)
 def unpack(P, IX, MT):
     """The matrices of the packed system into ``MT[I_*]`` (zero-padded squares)."""
     nf = IX[H_NF]

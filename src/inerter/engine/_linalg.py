@@ -12,7 +12,7 @@ from ._jit import njit
 __all__ = ["balance", "expm_many", "matmul_into", "small_inverse"]
 
 
-@njit
+@njit(linked=True)
 def small_inverse(A, n, out):
     """Gauss-Jordan inverse of the leading ``n x n`` block of ``A`` into ``out``.
 
@@ -56,7 +56,7 @@ def small_inverse(A, n, out):
     return True
 
 
-@njit
+@njit(linked=True)
 def balance(A, n, Ab, d):
     """Ab = D^-1 A D with D = diag(d) powers of two (exact), making row and column norms
     comparable (the Parlett-Reinsch iteration of LAPACK's gebal)."""
@@ -96,7 +96,7 @@ def balance(A, n, Ab, d):
             break
 
 
-@njit
+@njit(linked=True)
 def matmul_into(A, B, n, out, scale):
     """out = scale · A B (rows accumulated along B's rows: independent sums side by side,
     each still over m in order)."""
@@ -113,7 +113,7 @@ def matmul_into(A, B, n, out, scale):
                 out[i, j] *= scale
 
 
-@njit
+@njit(linked=True)
 def expm_many(Am, n, h, taus, out):
     """``out[i] = expm(Am·taus[i]·h)`` (``taus`` in [0, 1]).  The matrix is balanced (exact
     power-of-two scaling, so that the mechanical modes' ``‖A h‖`` is near ``ω h``:

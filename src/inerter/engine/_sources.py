@@ -129,7 +129,7 @@ def _spline_piece(table, off, n, lo):
     return table[cb + lo], table[cb + n + lo], table[cb + 2 * n + lo], table[cb + 3 * n + lo]
 
 
-@njit
+@njit(linked=True)
 def _src_eval(kind, par, po, table, to, t):
     """Displacement, velocity and acceleration of the source with parameters
     ``par[po: po + N_SRC_PAR]`` (table offsets relative to ``table[to:]``) at ``t``."""

@@ -75,7 +75,7 @@ def _lanes_quad(WQ, WLQ, KQQ, Z, WIN, ACC, nl, w):
 WINDOW_CHANNELS = (1 << 0) | (1 << 1) | (1 << 4) | (1 << 5) | (1 << 6)
 
 
-@njit
+@njit(linked=True)
 def _load_lane(l, s, z, lay, propagator, step_forms, rows, PS, BS, RS, GS, GC, PRS, PRC, WQ,
                WLQ, KQQ, B, GCl, WL, KQ, quad):
     """Lane ``l``'s propagator, offsets, rotations, event rows, probe row and (``quad``)
@@ -353,7 +353,7 @@ def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, probes, t0, h, n_steps, i_
     keep[0][0, 0, 0] = PS[0, 0, 0]
 
 
-@njit(parallel=True)
+@njit(parallel=True, linked="body")
 def sweep_batch(P2, IX2, ng, bounds2, uforce2, y02, mode2, probes, t0, h, n_steps, t_win, met2,
                 counters2):
     """Runs ``r = 0 .. nb-1`` in blocks of ``LANES``, over every core.  Per run: probe

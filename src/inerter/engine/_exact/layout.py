@@ -104,7 +104,7 @@ Workspace = namedtuple("Workspace", ["layout", "mats", "sines", "sources", "slot
                                      "node_prop", "splines", "packed"])
 
 
-@njit
+@njit(linked=True)
 def n_trig(P, IX):
     """Number of sine components over the prescribed and force sources."""
     n = 0
@@ -122,7 +122,7 @@ def n_trig(P, IX):
     return n
 
 
-@njit
+@njit(linked=True)
 def n_spline(IX):
     """Number of recorded (piecewise-cubic) signals over the prescribed and force sources."""
     n = 0
@@ -148,7 +148,7 @@ def make_layout(P, IX, ng):
                   2 * nf, i_one, i_one + 1, i_one + 1 + ng, i_one, nmc, ns, 2 * nf + 2 * nt)
 
 
-@njit
+@njit(linked=True)
 def source_rows(P, IX, lay, sines, splines, XP, VP, AP, FS):
     """Rows of the sources on the augmented state, the sine components
     (sines[k] = angular frequency, phase) and the recorded signals (splines[b] = offset
@@ -214,7 +214,7 @@ def source_rows(P, IX, lay, sines, splines, XP, VP, AP, FS):
             k += 1
 
 
-@njit
+@njit(linked=True)
 def borrowed(ws):
     """The workspace as views that hold no reference (:func:`~._jit.borrow`); the caller
     keeps ``ws`` alive.  The event path hands the workspace to its helpers, and numba
@@ -295,7 +295,7 @@ def set_time(l, z, t, ws):
         set_splines(l, z, t, lay, ws.splines, ws.packed, ws.h)
 
 
-@njit
+@njit(linked=True)
 def set_splines(l, z, t, lay, splines, packed, h):
     """The four states (value and three derivatives) of every recorded signal at ``t``,
     the start of a step of length ``h``, on the cubic of the interval that holds the step
@@ -330,7 +330,7 @@ def set_splines(l, z, t, lay, splines, packed, h):
             z[j + 3] = 6.0 * c3
 
 
-@njit
+@njit(linked=True)
 def fill_state(l, z, y, bounds, uforce, t, ws):
     """The augmented state at time ``t`` from the engine's state ``y`` (x, v), the bounds
     and the controlled forces."""

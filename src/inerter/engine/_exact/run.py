@@ -33,7 +33,7 @@ from .taylor import coeffs, dot, horner, poly, poly_peak, powers4, root_in_scan,
 __all__ = ["interval", "lane_init", "refine_peak", "resolve", "run_batch", "run_segment"]
 
 
-@njit
+@njit(linked=True)
 def resolve(l, z, modes, ws):
     """Settle the modes at ``z`` by the Coulomb rule (:mod:`inerter.engine._coulomb`),
     each candidate assignment read off the rows of its mode slot (built on first use:
@@ -108,7 +108,7 @@ def resolve(l, z, modes, ws):
     return STATUS_LCP, slot(l, mode_code(modes, ng), ws)
 
 
-@njit
+@njit(linked=True)
 def interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     """Advance ``z`` from ``t_a`` to ``t_b`` on the exact flow, locating events and
     resolving modes; quadratures into ``en`` (energies) / ``met`` (probe integrals) when
@@ -227,7 +227,7 @@ def interval(l, z, modes, s, t_a, t_b, ws, en, do_en, met, do_met, counters):
     return s
 
 
-@njit
+@njit(linked=True)
 def probe_peak(l, s, z, rows, lay, met):
     """|F| of the probe at the state ``z`` into the running peak ``met[M_PEAK]``."""
     o = lay.nf + lay.ng + lay.npr + 2 * lay.ng
@@ -236,7 +236,7 @@ def probe_peak(l, s, z, rows, lay, met):
         met[M_PEAK] = F
 
 
-@njit
+@njit(linked=True)
 def refine_peak(l, s, z0, lay, generator, rows, h, scratch, met):
     """Largest |F| of the probe on the exact flow over one step from ``z0`` in slot
     ``s`` (skipped when the step has an event: the event points are sampled anyway)."""
@@ -256,7 +256,7 @@ def refine_peak(l, s, z0, lay, generator, rows, h, scratch, met):
     poly_peak(cf, K, 1.0, met)
 
 
-@njit
+@njit(linked=True)
 def affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qmask):
     """What the constant part of ``z`` (1, bounds, forces: fixed between events and
     segments) contributes to a step of slot ``s``: offsets of the propagated rows
@@ -302,7 +302,7 @@ def affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qmask):
     return acc
 
 
-@njit
+@njit(linked=True)
 def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec, out, wk):
     """Whole steps ``i_from .. i_to-1`` (times ``t0 + i·h``): the exact propagator where a
     step has no event, the Taylor path where it has; every ``n_sub``-th step start
@@ -433,7 +433,7 @@ def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
     return s
 
 
-@njit
+@njit(linked=True)
 def segment_work(ws):
     """The work arrays of a run's segments (allocated once per controlled run): the
     augmented state and its successor, the energies, and the step loop's offsets, event constants,
@@ -446,7 +446,7 @@ def segment_work(ws):
             np.zeros(N_CH, dtype=np.bool_))
 
 
-@njit
+@njit(linked=True)
 def borrowed_work(wk):
     """``wk`` (:func:`segment_work`) as views that hold no reference (the caller keeps
     ``wk`` alive): a controlled run hands them on at every sample."""
@@ -549,7 +549,7 @@ def carry_segment(ws, wk, bounds, uforce, t_start, i0, i1, n_sub, mode, out, cou
     return s
 
 
-@njit
+@njit(linked=True)
 def carry_end(ws, wk, s, y, mode, i1, n_sub, out):
     """The engine's state ``y`` from the carried state at the run's end (step ``i1``), and
     the trace's last row when it falls there (slot ``s``; negative: none)."""
@@ -583,7 +583,7 @@ def _record_row(k, l, s, z, modes, en, ws, out):
         out.energy[k, q] = en[q]
 
 
-@njit
+@njit(linked=True)
 def lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
     """Lane ``l``'s augmented state at ``t0`` into ``z``, its modes settled; returns the
     slot (-1 on failure)."""
@@ -604,7 +604,7 @@ def lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
     return s
 
 
-@njit(parallel=True)
+@njit(parallel=True, linked="body")
 def run_batch(P2, IX2, ng, bounds2, uforce2, t_start, h, n_steps, n_sub, y2, mode2, out3,
               counters2, probe3):
     """:func:`run_segment` over many runs of one structure, one per thread slot (row

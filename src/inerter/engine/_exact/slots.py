@@ -24,7 +24,7 @@ from .layout import GL_W, N_CH, N_GL, TAUS
 __all__ = ["build_step_forms", "cached_slot", "digits", "mode_code", "mode_rows", "slot"]
 
 
-@njit
+@njit(linked=True)
 def digits(code, ng, modes):
     """The modes of mode code ``code`` (base 3: 0 stick, 1 slip +, 2 slip -)."""
     c = code
@@ -34,7 +34,7 @@ def digits(code, ng, modes):
         modes[e] = 0 if d == 0 else (1 if d == 1 else -1)
 
 
-@njit
+@njit(linked=True)
 def mode_code(modes, ng):
     """The code of ``modes`` (see :func:`digits`): the slot of the mode when every mode
     has one."""
@@ -47,7 +47,7 @@ def mode_code(modes, ng):
     return code
 
 
-@njit
+@njit(linked=True)
 def mode_rows(modes, mats, lay, XP, VP, AP, FS, ACC, PHR):
     """Acceleration rows (nf) and friction-force rows (ng) of the mode ``modes`` on the
     augmented state: the Runge-Kutta kernel's right-hand side, as linear maps.  Returns
@@ -128,7 +128,7 @@ def mode_rows(modes, mats, lay, XP, VP, AP, FS, ACC, PHR):
     return True
 
 
-@njit
+@njit(linked=True)
 def slot(l, code, ws):
     """The cache slot of mode ``code`` in lane ``l``, built on first use.  Returns -1
     when the mode's sticking set is singular."""
@@ -136,7 +136,7 @@ def slot(l, code, ws):
     return s if s > -2 else _build_slot(l, code, code if ws.layout.n_slots > 1 else 0, ws)
 
 
-@njit
+@njit(linked=True)
 def cached_slot(l, code, lay, slot_code):
     """The slot of mode ``code`` in lane ``l`` if built (-1: singular), else -2.  Hot
     paths test this before passing the workspace on: a tuple argument costs a
@@ -145,7 +145,7 @@ def cached_slot(l, code, lay, slot_code):
     return s if slot_code[l, s] == code else -2
 
 
-@njit
+@njit(linked=True)
 def _build_slot(l, code, s, ws):
     """Builds slot ``s`` of lane ``l`` for mode ``code`` (see :func:`slot`)."""
     lay = ws.layout
@@ -262,7 +262,7 @@ def _build_slot(l, code, s, ws):
     return s
 
 
-@njit
+@njit(linked=True)
 def _event_rows(EV, modes, WR, PHR, ng, na, i1, iF):
     """The event rows of a mode: an event where ``row · z < 0`` (``s·w`` of a slipping
     element, ``F ∓ φ`` of a sticking one)."""
@@ -282,7 +282,7 @@ def _event_rows(EV, modes, WR, PHR, ng, na, i1, iF):
             EV[2 * e + 1, iF + e] += 1.0
 
 
-@njit
+@njit(linked=True)
 def _mirror(l, code, s, s2, modes, ws):
     """Slot ``s`` of mode ``code`` from slot ``s2`` of its mirror, the same mode with
     every slip reversed.  The mirror is the same system with the slipping elements'
@@ -338,7 +338,7 @@ def _mirror(l, code, s, s2, modes, ws):
     return s
 
 
-@njit
+@njit(linked=True)
 def _pair(Q, a, b, w, W, FN, hw, u, v):
     """Q += w (a b' + b a') / 2: a product of two linear functions of the state, part of
     a channel's power.  With ``hw`` (> 0) also its whole-step integral
@@ -372,7 +372,7 @@ def _pair(Q, a, b, w, W, FN, hw, u, v):
                     W[r, c] += cw * (ur * v[c] + vr * u[c])
 
 
-@njit
+@njit(linked=True)
 def power_forms_of(l, s, ws, whole):
     """The power of every quadrature channel in slot ``s`` as a quadratic form of the
     state, ``p_q = z' Q_q z``: damping, friction, actuators, input (the Runge-Kutta
@@ -449,7 +449,7 @@ def power_forms_of(l, s, ws, whole):
     _pair(Q[6], R[o + 1], R[o + 1], 1.0, W[6], FN, hw, u, v)
 
 
-@njit
+@njit(linked=True)
 def build_step_forms(l, s, ws):
     """The per-step quadratic forms of slot ``s`` (built on first use): channel ``q``'s
     integral over a whole step from state ``z`` is ``z' W_q z``, with

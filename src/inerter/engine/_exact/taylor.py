@@ -26,7 +26,7 @@ __all__ = ["coeffs", "dot", "first_root", "horner", "poly", "poly_peak", "powers
            "root_in_scan", "scan8", "taylor"]
 
 
-@njit
+@njit(linked=True)
 def powers4(l, s, ZQ, power_forms, na, out, q0, q1):
     """Channels ``q0 .. q1-1``: their powers at the four node states ``ZQ[i]`` (length
     ``na``) in the mode of slot ``s``, ``out[i·N_CH + q] = z_i' Q_q z_i`` with
@@ -53,7 +53,7 @@ def powers4(l, s, ZQ, power_forms, na, out, q0, q1):
         out[3 * N_CH + q] = t3
 
 
-@njit
+@njit(linked=True)
 def dot(row, z, n):
     """``Σ_c row[c] z[c]`` over ``c < n``, in order."""
     s = 0.0
@@ -62,7 +62,7 @@ def dot(row, z, n):
     return s
 
 
-@njit
+@njit(linked=True)
 def taylor(A, na, ndyn, z0, H, T):
     """``T[k] = (A H)^k z0 / k!``; returns the number of terms K (``z(θH) = Σ_{k<=K}
     T[k] θ^k`` to round-off for θ in [0, 1]) or -1 when not converged in KMAX terms.
@@ -110,7 +110,7 @@ def _taylor_w(A, na, z0, H, T, ndyn):
     return -1
 
 
-@njit
+@njit(linked=True)
 def horner(T, K, theta, na, nd, out):
     """``out[c] = Σ_k T[k, c] θ^k`` (Horner in each component).  The components go
     side by side, the terms outermost: the same operations per component as one Horner
@@ -135,7 +135,7 @@ def _horner_w(T, K, theta, na, out, nd):
         out[c] = T[0, c]
 
 
-@njit
+@njit(linked=True)
 def coeffs(rows, l, s, j, T, K, na, nd, cf):
     """``cf[k] = Σ_c R[c] T[k, c]`` for k = 0..K with ``R = rows[l, s, j]``: the Taylor
     coefficients of the linear function ``R·z`` on the flow.  Summed over c in order
@@ -162,7 +162,7 @@ def _coeffs_w(rows, l, s, j, T, K, na, cf, nd):
         cf[0] += rows[l, s, j, c] * T[0, c]
 
 
-@njit
+@njit(linked=True)
 def poly(cf, K, theta):
     s = cf[K]
     for k in range(K - 1, -1, -1):
@@ -198,7 +198,7 @@ def scan8(cf, K, th_end, d):
     return (a1, a2, a3, a4, a5, a6, a7, a8)
 
 
-@njit
+@njit(linked=True)
 def first_root(cf, K):
     """First θ in (0, 1] where the polynomial ``cf`` (nonnegative at 0 up to round-off)
     becomes negative: the smallest float found with a negative value just after the
@@ -209,7 +209,7 @@ def first_root(cf, K):
     return root_in_scan(cf, K, scan8(cf, K, 1.0, 0))
 
 
-@njit
+@njit(linked=True)
 def root_in_scan(cf, K, scan):
     """:func:`first_root` given the scan's values ``scan`` (:func:`scan8`)."""
     n_scan = 8
@@ -299,7 +299,7 @@ def root_in_scan(cf, K, scan):
     return x, nit
 
 
-@njit
+@njit(linked=True)
 def poly_peak(cf, K, th_end, met):
     """Largest |p(θ)| at the zeros of p' in [0, th_end] into ``met[M_PEAK]`` (a scan
     for sign changes of p' at nine points, evaluated in one pass, then Newton)."""

@@ -38,7 +38,7 @@ def _refill(t, P, IX, IW, W, MT, SR, ZS, QS, KK, YB, TB, IU, counters):
              counters)
 
 
-@njit
+@njit(linked=True)
 def _record(k, IX, IW, QS, YB, out):
     """Row ``k`` of the trace ``out`` from the state and the right-hand side in slot
     IW_SC."""
@@ -202,7 +202,7 @@ def workspace(P, IX, A, B, C):
     return IW, W, MT, SR, ZS, QS, KK, YB, TB, IU
 
 
-@njit
+@njit(linked=True)
 def run_segment(P, IX, bounds, uforce, A, B, C, t_start, h, i0, i1, n_sub, y, mode, out,
                 counters, record_last, probe):
     """Integrate internal steps ``i0 .. i1-1`` (times ``t_start + i*h``) with constant
@@ -337,7 +337,7 @@ def segment(wk, P, IX, bounds, uforce, t_start, h, i0, i1, n_sub, y, mode, out, 
         _record(i1 // n_sub, IX, IW, QS, YB, out)
 
 
-@njit(parallel=True)
+@njit(parallel=True, linked="body")
 def run_batch(P2, IX2, bounds2, uforce2, A, B, C, t_start, h, n_steps, n_sub, y2, mode2, out3,
               counters2, probe3):
     """Many independent runs of one network structure, one per thread slot

@@ -105,7 +105,7 @@ N_WHEAD = 10
 I_WS = N_MATS  # the inverse Delassus matrix of the sticking set in MT
 
 
-@njit
+@njit(linked=True)
 def offsets(IX, ns):
     """Offsets of the modes, sticking set and stage flags in IW, of the bounds and
     controlled inputs (forces, then the state elements' commands) in W, and the sizes of
@@ -132,7 +132,7 @@ _PH_ROOT = 1
 _PH_REFILL = 2
 
 
-@njit
+@njit(linked=True)
 def _advance(P, IX, IW, W, MT, SR, ZS, QS, KK, YB, TB, IU, out, counters):
     """The one place where right-hand sides are evaluated; the hot loop calls nothing
     and creates no array (which would cost reference counting).

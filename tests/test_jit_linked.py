@@ -1,0 +1,163 @@
+"""``njit(linked=True)``: an inner kernel gets one of numba's two LLVM module pipelines.
+
+The mark is the exact kernel's cold-start lever (issue 21): numba optimises every
+library's module, its callees linked in, twice, so deep call chains were optimised
+again at every level.  These tests pin down what the mark does and does not touch:
+only marked libraries skip the second pipeline, a user's own numba function is compiled
+exactly as numba does, a marked function computes the same bits as an unmarked copy of
+it (called from Python and from another kernel), and it is cached and loaded like any
+other.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from inerter.engine import _jit
+
+pytestmark = pytest.mark.skipif(not _jit.JIT_ENABLED, reason="no numba without the JIT")
+
+
+def _pipelines_run(monkeypatch):
+    """Count the module pipelines run per library name while the test compiles."""
+    from numba.core import codegen
+
+    runs = {}
+    make = codegen.CPUCodegen._module_pass_manager
+
+    def counting(self, **kwargs):
+        mpm, mpb = make(self, **kwargs)
+        outer = _current.get("name")
+        if outer is not None:
+            runs.setdefault(outer, []).append(kwargs.get("cost", "full"))
+        return mpm, mpb
+
+    _current = {}
+    optimise = codegen.CPUCodeLibrary._optimize_final_module
+
+    def tracking(self):
+        _current["name"] = self.name
+        try:
+            return optimise(self)
+        finally:
+            _current.pop("name", None)
+
+    monkeypatch.setattr(codegen.CPUCodegen, "_module_pass_manager", counting)
+    monkeypatch.setattr(codegen.CPUCodeLibrary, "_optimize_final_module", tracking)
+    return runs
+
+
+def _kernels():
+    import numba
+
+    def body(x, out):
+        acc = 0.0
+        for i in range(x.shape[0]):
+            acc = acc * 0.5 + np.sin(x[i]) * x[i]
+            out[i] = acc
+        return acc
+
+    marked = _jit.njit(linked=True, cache=False)(body)
+    plain = _jit.njit(cache=False)(body)
+    users = numba.njit(cache=False)(body)
+
+    @_jit.njit(cache=False)
+    def caller(x, out):
+        return 2.0 * marked(x, out)
+
+    return marked, plain, users, caller
+
+
+@pytest.mark.skipif(_jit._Compilers is None, reason="another numba: the mark is off")
+def test_only_marked_libraries_skip_the_full_pipeline(monkeypatch):
+    runs = _pipelines_run(monkeypatch)
+    marked, plain, users, caller = _kernels()
+    x = np.linspace(0.0, 3.0, 17)
+    for f in (marked, plain, users, caller):
+        f(x, np.empty_like(x))
+    by_name = {}
+    for f in (marked, plain, users, caller):
+        lib = next(iter(f.overloads.values())).library
+        by_name[f] = (lib.name, bool(getattr(lib, "_inerter_linked", False)))
+    assert [flag for _, flag in by_name.values()] == [True, False, False, False]
+    # (the libraries share the function's name: the marked one compiled first)
+    name = by_name[marked][0]
+    assert runs[name][0] == "cheap"
+    assert runs[name].count("full") == 2  # the unmarked copy and the user's: both
+    assert runs[by_name[caller][0]] == ["cheap", "full"]  # the entry as numba does it
+
+
+def test_a_marked_kernel_computes_the_same_bits():
+    marked, plain, users, caller = _kernels()
+    x = np.random.default_rng(3).normal(size=1001)
+    outs = []
+    for f in (marked, plain, users):
+        out = np.empty_like(x)
+        outs.append((f(x, out), out.tobytes()))
+    assert outs[0] == outs[1] == outs[2]
+    out = np.empty_like(x)
+    assert caller(x, out) == 2.0 * outs[0][0] and out.tobytes() == outs[0][1]
+
+
+def test_a_marked_kernel_is_cached_and_loaded(tmp_path):
+    (tmp_path / "marked_mod.py").write_text(textwrap.dedent("""\
+        from inerter.engine._jit import njit
+
+        @njit(linked=True)
+        def inner(x):
+            return x * x + 1.0
+
+        @njit
+        def outer(x):
+            return inner(x) - 1.0
+    """))
+    code = ("import marked_mod as m; print(m.outer(3.0), m.inner(2.0), "
+            "len(m.outer.stats.cache_hits), len(m.inner.stats.cache_hits))")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
+    runs = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True).stdout.split() for _ in range(2)]
+    assert runs[0][:2] == runs[1][:2] == ["9.0", "5.0"]
+    assert runs[0][2:] == ["0", "0"]  # compiled, then
+    assert runs[1][2:] == ["1", "1"]  # loaded from the cache
+
+
+@pytest.mark.skipif(_jit._Compilers is None, reason="another numba: the mark is off")
+def test_a_parallel_kernels_loop_body_is_marked_only_where_asked(monkeypatch):
+    import numba
+
+    runs = _pipelines_run(monkeypatch)
+
+    def body(x, out):
+        for i in numba.prange(x.shape[0]):
+            out[i] = np.sin(x[i]) * x[i]
+
+    marked = _jit.njit(parallel=True, linked="body", cache=False)(body)
+    users = numba.njit(parallel=True, cache=False)(body)
+    x = np.linspace(0.0, 3.0, 64)
+    seen, outs = [], []
+    for f in (marked, users):
+        before = set(runs)
+        out = np.empty_like(x)
+        f(x, out)
+        outs.append(out.tobytes())
+        seen.append({k: v for k, v in runs.items() if k not in before or k ==
+                     "parallelgufuncwrapper"})
+        runs.pop("parallelgufuncwrapper", None)
+        lib = next(iter(f.overloads.values())).library
+        assert not getattr(lib, "_inerter_linked", False)
+    assert outs[0] == outs[1]
+    marked_runs, users_runs = seen
+    bodies = [k for k in marked_runs if k.startswith("__numba_parfor_gufunc_")]
+    assert bodies and all(marked_runs[k] == ["cheap"] for k in bodies)
+    assert marked_runs["parallelgufuncwrapper"] == ["cheap"]
+    kernel = marked_runs[next(iter(marked.overloads.values())).library.name]
+    assert kernel and kernel.count("full") == kernel.count("cheap")  # itself: as numba
+    bodies = [k for k in users_runs if k.startswith("__numba_parfor_gufunc_")]
+    assert bodies and all(users_runs[k] == ["cheap", "full"] for k in bodies)
+    assert users_runs["parallelgufuncwrapper"] == ["cheap", "full"]
