@@ -50,10 +50,11 @@ if JIT_ENABLED:
 
         What runs is each function's own library's code where LLVM did not inline a
         call (MCJIT resolves the copies a caller links in to the definition loaded
-        first), so the mark goes only where that code is not slower: measured with
-        ``benchmarks/ab_results.py``, the single exact run got faster (0.75 of the
-        time), and the lanes' block loop, which needs the SLP vectoriser (1.5x slower
-        without), is left unmarked.  With ``fastmath`` off LLVM keeps IEEE semantics,
+        first), so the mark goes only where that code is not slower, measured with
+        ``benchmarks/ab_results.py``: the single exact rig run got faster (0.72 of the
+        time) and a skyhook ride too (0.83); the lanes' block loop (1.5x slower without
+        the SLP vectoriser) and the exact step loop ``_run`` (a passive quarter car
+        1.05-1.08x) are left unmarked, as are the kernels Python calls.  With ``fastmath`` off LLVM keeps IEEE semantics,
         so the results are the same bits (``ab_results`` compares every array).  Where
         numba's internals differ from these (another version), nothing is changed.
         """
