@@ -116,29 +116,29 @@ if JIT_ENABLED:
                 finally:
                     in_body[0] -= 1
 
-        class LinkedCompiler(compiler.CompilerBase):
-            def define_pipelines(self):
-                if self.state.flags.force_pyobject:  # pragma: no cover - never here
-                    return [compiler.DefaultPassBuilder.define_objectmode_pipeline(
-                        self.state)]
-                pm = compiler.DefaultPassBuilder.define_nopython_pipeline(self.state)
-                pm.add_pass_after(InerterMarkLinked, typed_passes.AnnotateTypes)
-                pm.finalize()
-                return [pm]
+        def compiler_for(edit):
+            """numba's nopython pipeline, edited by ``edit(pass_manager)``."""
+            class Compiler(compiler.CompilerBase):
+                def define_pipelines(self):
+                    if self.state.flags.force_pyobject:  # pragma: no cover - never here
+                        return [compiler.DefaultPassBuilder.define_objectmode_pipeline(
+                            self.state)]
+                    pm = compiler.DefaultPassBuilder.define_nopython_pipeline(self.state)
+                    edit(pm)
+                    pm.finalize()
+                    return [pm]
 
-        class BodyLinkedCompiler(compiler.CompilerBase):
-            def define_pipelines(self):
-                if self.state.flags.force_pyobject:  # pragma: no cover - never here
-                    return [compiler.DefaultPassBuilder.define_objectmode_pipeline(
-                        self.state)]
-                pm = compiler.DefaultPassBuilder.define_nopython_pipeline(self.state)
-                pm.passes = [(InerterBodyLinked, what)
-                             if cls is typed_passes.NativeParforLowering else (cls, what)
-                             for cls, what in pm.passes]
-                pm.finalize()
-                return [pm]
+            return Compiler
 
-        return LinkedCompiler, BodyLinkedCompiler
+        def mark_library(pm):
+            pm.add_pass_after(InerterMarkLinked, typed_passes.AnnotateTypes)
+
+        def mark_loop_body(pm):
+            pm.passes = [(InerterBodyLinked, what)
+                         if cls is typed_passes.NativeParforLowering else (cls, what)
+                         for cls, what in pm.passes]
+
+        return compiler_for(mark_library), compiler_for(mark_loop_body)
 
     _Compilers = _optimise_once()
 
