@@ -28,6 +28,7 @@ def _pipelines_run(monkeypatch):
     from numba.core import codegen
 
     runs = {}
+    _current = {}  # the library being optimised
     make = codegen.CPUCodegen._module_pass_manager
 
     def counting(self, **kwargs):
@@ -37,7 +38,6 @@ def _pipelines_run(monkeypatch):
             runs.setdefault(outer, []).append(kwargs.get("cost", "full"))
         return mpm, mpb
 
-    _current = {}
     optimise = codegen.CPUCodeLibrary._optimize_final_module
 
     def tracking(self):

@@ -54,9 +54,10 @@ if JIT_ENABLED:
         ``benchmarks/ab_results.py``: the single exact rig run got faster (0.72 of the
         time) and a skyhook ride too (0.83); the lanes' block loop (1.5x slower without
         the SLP vectoriser) and the exact step loop ``_run`` (a passive quarter car
-        1.05-1.08x) are left unmarked, as are the kernels Python calls.  With ``fastmath`` off LLVM keeps IEEE semantics,
-        so the results are the same bits (``ab_results`` compares every array).  Where
-        numba's internals differ from these (another version), nothing is changed.
+        1.05-1.08x) are left unmarked, as are the kernels Python calls.  With
+        ``fastmath`` off LLVM keeps IEEE semantics, so the results are the same bits
+        (``ab_results`` compares every array).  Where numba's internals differ from these
+        (another version), nothing is changed.
         """
         from numba.core import codegen, compiler, compiler_machinery, typed_passes
 
