@@ -122,7 +122,7 @@ def _load_lane(l, s, z, lay, propagator, step_forms, rows, PS, BS, RS, GS, GC, P
         KQQ[3, l] = KQ[6]
 
 
-@njit
+@njit(linked=True)
 def _block(P2, IX2, ng, bounds2, uforce2, y02, mode2, probes, t0, h, n_steps, i_win, t_win,
            met2, counters2):
     """One block of lanes, every step vectorised: the scalar step with the lanes

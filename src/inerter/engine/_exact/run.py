@@ -302,7 +302,7 @@ def affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qmask):
     return acc
 
 
-@njit
+@njit(linked=True)
 def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec, out, wk):
     """Whole steps ``i_from .. i_to-1`` (times ``t0 + i·h``): the exact propagator where a
     step has no event, the Taylor path where it has; every ``n_sub``-th step start
