@@ -25,9 +25,8 @@ _BACKGROUND = []
 
 
 #: the engine's kernels in two groups of about equal compile time (the lanes and the
-#: exact kernel's controlled drivers reuse its chain, compiled in the same process)
-_GROUPS = (["exact", "lanes", "exact-control", "exact-batch"],
-           ["rk", "control", "batch", "models"])
+#: exact batch reuse the exact kernel's chain, compiled in the same process)
+_GROUPS = (["exact", "lanes", "exact-batch"], ["rk", "batch", "models"])
 
 
 def pytest_sessionstart(session):

@@ -184,14 +184,14 @@ def test_cli_defaults_are_the_apis():
 
 def test_a_cold_cache_is_announced_for_the_kernels_the_command_needs(tmp_path):
     """On a terminal, a command whose kernels are not compiled says so before it starts
-    (a ride needs the exact kernel and the laws' loop on it, a ride sweep the batch
+    (a ride needs the exact kernel, which runs the laws too, a ride sweep the batch
     driver); here the command then stops at a bad road class, compiling nothing."""
     import os
     import pty
 
     from inerter.cli import _kernels_of
 
-    assert _kernels_of("ride", {}) == ("exact", "exact-control")
+    assert _kernels_of("ride", {}) == ("exact",)
     assert _kernels_of("sweep", {"system_": "ride"}) == ("exact-batch",)
     assert _kernels_of("sweep", {}) == ("lanes",)
     master, slave = pty.openpty()

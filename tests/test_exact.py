@@ -96,6 +96,30 @@ def test_batch_equals_single_runs_bitwise():
         np.testing.assert_array_equal(rs.energy["input_J"], rb.energy["input_J"])
 
 
+
+def test_a_batch_may_mix_sources_of_different_sine_counts():
+    """Each run of an exact batch is its own one-lane workspace (the compiled loop of a
+    single run), so runs whose base motions have 1 and 3 sine components batch together,
+    each bitwise its single run; a passive batch used to refuse them."""
+    from inerter import MultiSine
+
+    def net(comps):
+        n = Network()
+        n.add_node("base")
+        n.add_node("p", mass=100.0)
+        n.add_spring("k", "p", "base", 4e4)
+        n.add_friction("f", "p", "base", 400.0)
+        n.prescribe("base", MultiSine(components=comps))
+        return n
+
+    nets = [net(((0.01, 1.3, 0.2),)),
+            net(((0.01, 1.3, 0.2), (0.004, 3.1, 1.0), (0.002, 5.0, 0.0)))]
+    for n, rb in zip(nets, simulate_batch(nets, duration=3.0, solver="exact")):
+        rs = simulate(n, duration=3.0, solver="exact")
+        np.testing.assert_array_equal(rs.x, rb.x)
+        np.testing.assert_array_equal(rs.modes, rb.modes)
+    assert not np.array_equal(*(simulate(n, duration=3.0).x for n in nets))
+
 def test_steady_cycle_lanes_are_independent():
     """A run's measures do not depend on which runs share its block of lanes."""
     nets = _random_rigs(40, 9)

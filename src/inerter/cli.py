@@ -35,7 +35,7 @@ def _kernels_of(command: str, params: dict) -> tuple:
     if command == "sweep":
         system = params.get("system_") or "rig"
         return {"rig": ("lanes",), "ride": ("exact-batch",)}.get(system, ("exact",))
-    return {"ride": ("exact", "exact-control")}.get(command, ("exact",))
+    return ("exact",)  # (the passive and the compiled-law runs' one kernel)
 
 
 class _Command(click.Command):

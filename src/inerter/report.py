@@ -124,8 +124,9 @@ def _claims_table(claims, numbers: str = "reproduced numbers") -> list:
 
 
 #: a first run: the kernels that compile in a second process (writing numba's shared cache)
-#: while this one compiles the exact kernel for the rig figures
-BACKGROUND_KERNELS = ("rk", "control")
+#: while this one compiles the exact kernel for the rig figures (the Runge-Kutta loop, the
+#: one kernel of the passive and the compiled-law runs)
+BACKGROUND_KERNELS = ("rk",)
 
 
 def reproduce(output, *, device: SAIDevice = PROTOTYPE, progress=print,

@@ -40,21 +40,26 @@ if JIT_ENABLED:
         and running LLVM's O3 module pipeline over the whole twice: once "cheap" (no
         SLP vectoriser: the inlining that reference-count pruning needs), then in full
         (with it), then machine code.  So a kernel ``k`` levels down a call chain is
-        optimised ``2k`` times, and the exact kernel's chain (``run_segment`` ->
-        ``_run`` -> ``interval`` -> ``resolve`` -> ``slot`` -> ...) spent most of its
+        optimised ``2k`` times, and the exact kernel's chain (``run_exact`` ->
+        ``segment_body`` -> ``_run`` -> ``interval`` -> ``resolve`` -> ``slot`` -> ...) spent most of its
         first compile there.  A function compiled with ``njit(linked=True)`` gets the
         first pipeline only, and so do the loop body and its wrapper of a
         ``parallel=True`` kernel marked ``linked="body"`` (each a library of its own,
         linked into the kernel: two more levels); everything else, every numba
         function of a user's own included, is compiled exactly as numba does.
 
-        What runs is each function's own library's code where LLVM did not inline a
-        call (MCJIT resolves the copies a caller links in to the definition loaded
-        first), so the mark goes only where that code is not slower, measured with
-        ``benchmarks/ab_results.py``: the single exact rig run got faster (0.72 of the
-        time) and a skyhook ride too (0.83); the lanes' block loop (1.5x slower without
-        the SLP vectoriser) and the exact step loop ``_run`` (a passive quarter car
-        1.05-1.08x) are left unmarked, as are the kernels Python calls.  With
+        Which copy of a callee runs depends on the process.  The process that compiles
+        a chain calls each callee LLVM did not inline in the callee's own library (MCJIT
+        resolves the copies a caller links in to the definition loaded first), so there
+        a marked callee runs its cheaply optimised code; a process that loads the chain
+        from numba's cache runs the copies embedded in the entry's own object code, which
+        went through the entry's full pipeline.  Every later run is a cached one, so the
+        mark costs nothing there: ``benchmarks/ab_results.py`` in a warm process, against
+        the build with ``_run`` and ``_block`` unmarked, times the single exact rig run at 0.74 of the time, the lanes'
+        batch 0.95, a sweep chunk 1.01, a passive quarter car 0.94 and a skyhook ride
+        0.97; in the compiling process the lanes' batch is 1.5x slower (no SLP
+        vectoriser in ``_block``), which a first run pays once.  The mark goes on every
+        inner kernel; the kernels Python calls are left as numba compiles them.  With
         ``fastmath`` off LLVM keeps IEEE semantics, so the results are the same bits
         (``ab_results`` compares every array).  Where numba's internals differ from these
         (another version), nothing is changed.
@@ -241,8 +246,11 @@ else:  # pragma: no cover - exercised in a subprocess test
 
 
 #: the engine's kernels by name: (package folder, module whose cache marks it compiled,
-#: and the function where the module's cache holds several of them)
-KERNELS = {"exact": ("_exact", "run", ""), "rk": ("_rk", "step", ""),
+#: and the function where the module's cache holds several of them).  A run, passive or
+#: under a compiled law, goes through the compiled control loop (a passive run has no
+#: law), so "exact" and "exact-control" are one kernel, and so are "rk" and "control"
+#: (both names kept for the callers that name them)
+KERNELS = {"exact": ("", "_laws", "run_exact"), "rk": ("", "_laws", "run_rk"),
            "lanes": ("_exact", "lanes", ""), "control": ("", "_laws", "run_rk"),
            "batch": ("", "_laws", "run_rk_batch"),
            "exact-control": ("", "_laws", "run_exact"),
@@ -252,11 +260,11 @@ KERNELS = {"exact": ("_exact", "run", ""), "rk": ("_rk", "step", ""),
 
 def cache_is_warm(kernel: str = "exact") -> bool:
     """Whether numba's cache holds the engine's compiled ``kernel`` (:data:`KERNELS`:
-    the single-run exact kernel, the Runge-Kutta one, the batched lanes, the compiled
-    control laws' loop and the batch of controlled runs on each, the MR-damper models' loop of
-    :mod:`inerter.mrmodels`): where it does
-    not, its first run compiles it (up to a minute on a small machine).  True without
-    the JIT."""
+    the single-run exact kernel and the Runge-Kutta one, each the compiled control loop
+    of passive runs and compiled laws alike, the batch of runs on each, the batched
+    lanes, the MR-damper models' loop of :mod:`inerter.mrmodels`): where it does not,
+    its first run compiles it (up to a minute on a small machine).  True without the
+    JIT."""
     if not JIT_ENABLED:
         return True
     from pathlib import Path

@@ -35,7 +35,7 @@ import numpy as np
 from ._exact.layout import borrowed, fill_state
 from ._exact.layout import workspace as exact_workspace
 from ._exact.run import borrowed_work, carry_end, carry_segment, segment_work
-from ._exact.run import run_segment as exact_segment
+from ._exact.run import segment_body as exact_segment
 from ._jit import borrow, njit, prange
 from ._layout import H_NF, H_NP, H_NU, STATUS_NONFINITE, STATUS_ZENO, Trace, trace_row
 from ._rk.run import segment as rk_segment
@@ -44,6 +44,8 @@ from ._sources import N_SRC_PAR, _src_eval
 
 LAW_TRACKING, LAW_SKYHOOK, LAW_SKYHOOK_ON_OFF, LAW_GROUNDHOOK, LAW_HYBRID = range(5)
 LAW_CLIPPED_OPTIMAL, LAW_CLIPPED_VOLTAGE = 5, 6
+#: no law: a run without a controller (:data:`.control.PASSIVE_LAW`) samples nothing
+LAW_NONE = -1
 
 #: compensator kinds, as :data:`inerter.controllers.COMPENSATORS` orders them
 COMP_IDEAL, COMP_DISSIPATIVE, COMP_ACTIVE = range(3)
@@ -85,6 +87,8 @@ def sample(kind, lp, li, t, probe, src_kind, src_par, table, xd, vd, ad, bounds,
     """One sample of the law: measure, command, hold; its values in the row ``s_log`` of
     ``LOG``.  Returns the index of an element the law set to a non-finite value (-1:
     none)."""
+    if kind == LAW_NONE:
+        return -1
     nf = probe.x.shape[1]
     x = probe.x
     v = probe.v
@@ -241,7 +245,7 @@ def run_exact(ws, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out, 
     for q in range(4):
         wk[2][q] = y[2 * ws.layout.nf + q]
     sl = i0 - 1
-    s = 0
+    s = i0  # (0, not a literal: sample compiles for one type of its row index, not two)
     while i0 < n_steps:
         i1 = min(i0 + m, n_steps)
         bad = sample(law, lp, li, t_start + i0 * h, probe, src_kind, src_par, table, xd, vd,
@@ -279,7 +283,7 @@ def run_rk(wk, P, IX, h, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode
     no = n_steps < i0
     rk_segment(wk, P, IX, kb, uforce, t_start, h, i0, i0, n_sub, y, mode, out, counters, no,
                probe)
-    s = 0
+    s = i0  # (0, not a literal: as in run_exact)
     while i0 < n_steps:
         i1 = min(i0 + m, n_steps)
         bad = sample(law, lp, li, t_start + i0 * h, probe, src_kind, src_par, table, xd, vd,

@@ -142,6 +142,12 @@ class KernelLaw:
         return out
 
 
+#: the compiled loop's "law" for a run without a controller (``_laws.LAW_NONE``: it
+#: samples nothing), so that a passive run and a controlled one share one kernel (and
+#: a first run compiles one, not two)
+PASSIVE_LAW = KernelLaw(-1, np.zeros(1), np.zeros(1, dtype=np.int64), ())
+
+
 def coordinate(sys: CompiledSystem, node: str) -> int:
     """``node``'s index among the measured coordinates (free nodes, then driven ones),
     -1 for the ground."""

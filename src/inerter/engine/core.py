@@ -19,8 +19,8 @@ from .._limits import check_nyquist, check_steps, check_trace
 from .._threads import map_threads
 from ._layout import Trace, empty_trace
 from .compile import CompiledSystem
-from .control import (Controller, Measurement, apply_command, kernel_law, sample_segments,
-                      sample_steps)
+from .control import (PASSIVE_LAW, Controller, Measurement, apply_command, kernel_law,
+                      sample_segments, sample_steps)
 from .packing import as_system, initial_modes, initial_state, pack
 from .results import STATUS_MESSAGES, SimulationResult, Status, SteadyCycleResult, finish
 from .solvers import Exact, RungeKutta, Solver, as_solver, has_recorded
@@ -156,6 +156,8 @@ def simulate(
                 "a shorter duration or a coarser step")
     solver_ = _solver(solver, method, sys, (t0, h))
     law = kernel_law(controller, sys, controller_path)
+    if law is None and controller is None:
+        law = PASSIVE_LAW  # (the compiled loop with no law: one kernel for both runs)
     step = None if law is not None else solver_.stepper(sys, h)
     packed = pack(sys)
     y = initial_state(sys, x0, v0, t0)
@@ -188,7 +190,8 @@ def simulate(
             law.kind, law.params, law.index, sys.src_kind, sys.src_par.ravel(), sys.table,
             sys.group_of, len(sys.actuators), BOUNDS, UHIST, rows, xd, vd, ad)
         _check_command(sys, bad, bounds, uforce)
-        log = law.log(rows[:n_samples], t0 + h * (m * np.arange(n_samples)))
+        if controller is not None:
+            log = law.log(rows[:n_samples], t0 + h * (m * np.arange(n_samples)))
     else:
         segments = sample_segments(controller, h, n_steps_total)
     for i0, i1 in segments:
@@ -326,24 +329,10 @@ def simulate_batch(
                 solver_ = as_solver("dop853", ref)
                 break
             raise InerterValueError(f"`systems[{k}]`: {why}")
-    if controller is not None:
-        return _controlled_batch(packed, controller, solver_, n_out, h, dt, substeps, t0,
-                                 duration)
-    nb = packed.n_runs
-    y2, mode2, out3, probe3, counters = _batch_arrays(packed, n_out, t0)
-    start = _time.perf_counter()
-    solver_.run_batch(packed, t0, h, n_out * substeps, substeps, y2, mode2, out3, counters,
-                      probe3)
-    wall = (_time.perf_counter() - start) / nb
-    t = t0 + dt * np.arange(n_out + 1)
-
-    def one(r):
-        s = packed.systems[r]
-        BOUNDS = np.broadcast_to(s.bounds, (n_out + 1, len(ref.friction))).copy()
-        UHIST = np.broadcast_to(s.inputs, (n_out + 1, s.inputs.size)).copy()
-        return finish(s, t, Trace(*(a[r] for a in out3)), BOUNDS, UHIST, counters[r], wall)
-
-    return map_threads(one, range(nb))
+    # passive or not, the runs go through the compiled control loop (a passive one with
+    # no law): one kernel for both
+    return _controlled_batch(packed, controller, solver_, n_out, h, dt, substeps, t0,
+                             duration)
 
 
 def _batch_arrays(packed, n_out, t0):
@@ -358,12 +347,13 @@ def _batch_arrays(packed, n_out, t0):
 
 def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substeps, t0,
                       duration) -> list[SimulationResult]:
-    """:func:`simulate_batch` under controllers (see there)."""
+    """:func:`simulate_batch` under controllers, or none (see there)."""
     nb = packed.n_runs
     ctrls = (list(controller) if isinstance(controller, (list, tuple)) else [controller] * nb)
     if len(ctrls) != nb:
         raise InerterValueError(f"`controller`: {len(ctrls)} controllers for {nb} runs.")
-    laws = [kernel_law(c, s) for c, s in zip(ctrls, packed.systems)]
+    laws = [PASSIVE_LAW if c is None else kernel_law(c, s)
+            for c, s in zip(ctrls, packed.systems)]
     run = solver_.controlled_batch(packed, h)
     first = laws[0]
     periods = {getattr(c, "sample_period", None) for c in ctrls}
@@ -405,7 +395,8 @@ def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substep
 
     def one(r):
         n_s = int(done[r, 0])
-        log = laws[r].log(LOG3[r, :n_s], t0 + h * (m * np.arange(n_s)))
+        log = ({} if ctrls[r] is None else
+               laws[r].log(LOG3[r, :n_s], t0 + h * (m * np.arange(n_s))))
         return finish(packed.systems[r], t, Trace(*(a[r] for a in out3)), BOUNDS3[r],
                       UHIST3[r], counters[r], wall, log)
 

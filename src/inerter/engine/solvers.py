@@ -62,15 +62,12 @@ class Solver:
         returns ``(samples taken, element set to a non-finite value or -1)``."""
         raise NotImplementedError
 
-    def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
-        """All runs of ``packed`` (:class:`~.packing.Packed`) side by side, every core."""
-        raise NotImplementedError
-
     def controlled_batch(self, packed, h: float):
         """``run(kb2, bounds2, uforce2, t0, n_steps, n_sub, m, y2, mode2, out3, counters2,
-        probe3, *law2)``: all runs of ``packed`` under compiled laws side by side, every
-        core, each run the :meth:`controlled` run of its system (``*2``, ``*3``: one row
-        per run); or None where this solver runs them one after another."""
+        probe3, *law2)``: all runs of ``packed`` under compiled laws (or none: the passive
+        law) side by side, every core, each run the :meth:`controlled` run of its system
+        (``*2``, ``*3``: one row per run); or None where this solver runs them one after
+        another."""
         return None
 
 
@@ -214,14 +211,6 @@ class Exact(Solver):
 
         return run
 
-    def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
-        from ._exact.run import run_batch
-
-        self._check_structure(packed.ref)
-        packed.check_same_sines()
-        run_batch(packed.P2, packed.IX2, packed.ref.n_groups, packed.bounds2, packed.uforce2,
-                  float(t0), h, n_steps, n_sub, y2, mode2, out3, counters2, probe3)
-
 
 @lru_cache(maxsize=None)
 def _tableau(order: int):
@@ -293,13 +282,6 @@ class RungeKutta(Solver):
                          *args)
 
         return run
-
-    def run_batch(self, packed, t0, h, n_steps, n_sub, y2, mode2, out3, counters2, probe3):
-        from ._rk.run import run_batch
-
-        A, B, C = self.tableau
-        run_batch(packed.P2, packed.IX2, packed.bounds2, packed.uforce2, A, B, C, float(t0), h,
-                  n_steps, n_sub, y2, mode2, out3, counters2, probe3)
 
 
 _NAMED = {"exact": Exact(), "dop853": RungeKutta(8), "rk4": RungeKutta(4)}

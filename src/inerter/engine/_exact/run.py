@@ -9,8 +9,10 @@ and the rest of the step goes on in the new mode.  Energy quadratures are 4-poin
 Gauss-Legendre on the exact flow: per whole step a quadratic form of the start state
 (:func:`~.slots.build_step_forms`), per piece of a step the powers at its nodes.
 
-:func:`run_segment` is the method's segment runner for :func:`inerter.simulate` (the
-same contract as the Runge-Kutta one); :func:`run_batch` runs many, one per thread.
+:func:`segment_body` is the method's segment runner (the same contract as the
+Runge-Kutta one): :mod:`inerter.engine._laws`' loop runs every run through it, passive
+or controlled, single or in a batch; :func:`run_segment` is its entry for Python (a
+Python controller's samples).
 Numba counts every array argument (a tuple member by member) with atomic increments, so
 the event path's helpers take the arrays they read, and the drivers hand them views
 that hold no reference (:func:`~.layout.borrowed`) while they keep the owners alive.
@@ -21,16 +23,16 @@ import numpy as np
 
 from .._coulomb import (CANDIDATE, assign, n_assignments, project, settle, slip_violation,
                         stick_violation)
-from .._jit import borrow, njit, prange
-from .._layout import (H_NF, H_NP, H_NU, I_DEL, I_GF, I_GP, I_MINVG, MAX_EVENTS_PER_STEP,
-                       STATUS_LCP, STATUS_NONFINITE, STATUS_OK, STATUS_ZENO, Trace)
+from .._jit import borrow, njit
+from .._layout import (I_DEL, I_GF, I_GP, I_MINVG, MAX_EVENTS_PER_STEP, STATUS_LCP,
+                       STATUS_NONFINITE, STATUS_OK, STATUS_ZENO)
 from .layout import (GL_W, GL_X, M_AA, M_DISS, M_DUR, M_FA, M_PEAK, M_SQ, N_CH, N_GL, N_MET,
                      S_CF, S_NODES, S_PW, S_T, S_W, S_Z, borrowed, fill_state, set_splines,
-                     set_time, workspace)
+                     set_time)
 from .slots import build_step_forms, cached_slot, mode_code, slot
 from .taylor import coeffs, dot, horner, poly, poly_peak, powers4, root_in_scan, scan8, taylor
 
-__all__ = ["interval", "lane_init", "refine_peak", "resolve", "run_batch", "run_segment"]
+__all__ = ["interval", "lane_init", "refine_peak", "resolve", "run_segment", "segment_body"]
 
 
 @njit(linked=True)
@@ -460,7 +462,17 @@ def run_segment(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out, counte
                 record_last, probe):
     """As :func:`inerter.engine._rk.run.run_segment` (the same state ``y``, modes, traces
     ``out`` and ``probe`` and counters), on the exact propagator.  ``ws`` is a one-lane
-    :class:`~.layout.Workspace`; the step is the workspace's."""
+    :class:`~.layout.Workspace`; the step is the workspace's.  Called from Python (a
+    Python controller's samples); the kernels call :func:`segment_body`."""
+    segment_body(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out, counters,
+                 record_last, probe)
+
+
+@njit(linked=True)
+def segment_body(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out, counters,
+                 record_last, probe):
+    """:func:`run_segment` inside a kernel (the compiled control loop of every run):
+    marked, so that only the kernel Python calls optimises the chain in full."""
     ws = borrowed(ws)  # (the argument lives for the call)
     lay = ws.layout
     h = ws.h
@@ -602,21 +614,3 @@ def lane_init(l, z, modes, y0, bounds, uforce, t0, ws, counters):
     if st != STATUS_OK:
         counters[2] = st
     return s
-
-
-@njit(parallel=True, linked="body")
-def run_batch(P2, IX2, ng, bounds2, uforce2, t_start, h, n_steps, n_sub, y2, mode2, out3,
-              counters2, probe3):
-    """:func:`run_segment` over many runs of one structure, one per thread slot (row
-    ``r`` of every argument, and of the traces ``out3`` and ``probe3``, is run ``r``)."""
-    nb = y2.shape[0]
-    i0 = n_steps - n_steps
-    last = n_steps >= i0
-    for r in prange(nb):
-        MC = np.zeros((1, 2, 3 * (IX2[r, H_NF] + IX2[r, H_NP]) + ng + IX2[r, H_NU]))
-        ws = workspace(P2[r:r + 1], IX2[r:r + 1], ng, h, MC)
-        run_segment(ws, bounds2[r], uforce2[r], t_start, i0, n_steps, n_sub, y2[r], mode2[r],
-                    Trace(out3.x[r], out3.v[r], out3.a[r], out3.phi[r], out3.mode[r],
-                          out3.energy[r], out3.hforce[r]), counters2[r], last,
-                    Trace(probe3.x[r], probe3.v[r], probe3.a[r], probe3.phi[r], probe3.mode[r],
-                          probe3.energy[r], probe3.hforce[r]))

@@ -3,8 +3,9 @@
 :func:`run_segment` takes whole steps with the worker :func:`~inerter.engine._rk.step._advance`
 until a step has an event, settles the modes at the end of the located bracket by the
 Coulomb rule (:mod:`inerter.engine._coulomb`, evaluating each candidate with a
-right-hand side) and goes on with the rest of that step.  :func:`run_batch` runs many
-packed systems of one structure, one per thread slot.
+right-hand side) and goes on with the rest of that step.  Every run, passive or
+controlled, single or in a batch, runs :func:`segment` inside the loop of
+:mod:`inerter.engine._laws`.
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import numpy as np
 
 from .._coulomb import (CANDIDATE, assign, kinematic_mode, n_assignments, project, settle,
                         slip_violation, stick_violation)
-from .._jit import borrow, njit, prange
+from .._jit import borrow, njit
 from .._hysteresis import K_BACKLASH, N_HPAR, N_HSTATE, gap_mode
 from .._layout import (H_NF, H_NFR, H_NFS, H_NH, H_NP, H_NU, H_OHPAR, H_XHK, H_XKIN, I_DEL, I_GF, I_GP, I_MINVG,
                        MAX_EVENTS_PER_STEP, N_ENERGY, N_MATS, STATUS_LCP, STATUS_NONFINITE,
@@ -23,7 +24,7 @@ from .step import (FLAG_EVENT, I_WS, IW_HAVE, IW_IHI, IW_ILO, IW_JOB, IW_NS, IW_
                    W_H, W_HH, W_HI, W_TC, W_TCIN, W_TEND, W_TENDIN, W_THAVE, W_TSTART, _advance,
                    offsets)
 
-__all__ = ["run_batch", "run_segment", "segment", "workspace"]
+__all__ = ["run_segment", "segment", "workspace"]
 
 
 @njit(inline="always")
@@ -335,23 +336,3 @@ def segment(wk, P, IX, bounds, uforce, t_start, h, i0, i1, n_sub, y, mode, out, 
         return
     if record_last and i1 % n_sub == 0:
         _record(i1 // n_sub, IX, IW, QS, YB, out)
-
-
-@njit(parallel=True, linked="body")
-def run_batch(P2, IX2, bounds2, uforce2, A, B, C, t_start, h, n_steps, n_sub, y2, mode2, out3,
-              counters2, probe3):
-    """Many independent runs of one network structure, one per thread slot
-    (row ``r`` of every argument, and of the traces ``out3`` and ``probe3``, is run ``r``;
-    ``P2`` rows zero-padded at the end)."""
-    nb = y2.shape[0]
-    # no literal arguments: run_segment is then called with the very types (and so the
-    # very compiled code) of a single run
-    i0 = n_steps - n_steps
-    last = n_steps >= i0
-    for r in prange(nb):
-        run_segment(P2[r], IX2[r], bounds2[r], uforce2[r], A, B, C, t_start, h, i0, n_steps,
-                    n_sub, y2[r], mode2[r],
-                    Trace(out3.x[r], out3.v[r], out3.a[r], out3.phi[r], out3.mode[r],
-                          out3.energy[r], out3.hforce[r]), counters2[r], last,
-                    Trace(probe3.x[r], probe3.v[r], probe3.a[r], probe3.phi[r], probe3.mode[r],
-                          probe3.energy[r], probe3.hforce[r]))

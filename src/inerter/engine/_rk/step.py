@@ -37,8 +37,9 @@ from the structure, and the structure needs the one function:
   accelerations) is computed apart from the power terms, which are only computed where
   they are used (stages with B != 0, the step end, a refilled start);
 * ``_advance`` takes its scalar arguments in the work arrays, so that numba compiles it
-  once rather than once per literal argument, and ``run_batch`` calls ``run_segment``
-  with the very types of a single run.
+  once rather than once per literal argument, and the batch
+  (:func:`inerter.engine._laws.run_rk_batch`) calls the single run's loop with its very
+  types.
 
 Work arrays of one run
 ----------------------
