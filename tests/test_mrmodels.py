@@ -141,6 +141,37 @@ def test_fit_recovers_the_parameters_of_a_synthetic_record(model):
         assert fit.values[k] == pytest.approx(truth[k], rel=0.05), k
 
 
+def test_a_fit_on_threads_is_the_fit_one_column_after_another(monkeypatch):
+    """The Jacobian's columns evaluated side by side (a thread per core, where scipy takes
+    ``workers``) are the same evaluations as one after another: the same fit, bit for
+    bit."""
+    import contextlib
+
+    import inerter.mrmodels as mm
+
+    t, x, v, volt = _drive(T=1.0)
+    F = model_force("dahl", {"sigma": 2e3}, t, x, v, volt)
+    rec = Record("syn", t, x, F + 5.0 * np.sin(40 * t), velocity=v, voltage=volt)
+    used = []
+    pool = mm._jacobian_workers
+
+    @contextlib.contextmanager
+    def counted():
+        with pool() as kw:
+            inner = kw.get("workers")
+            yield {} if inner is None else {
+                "workers": lambda f, it: used.append(1) or inner(f, it)}
+
+    monkeypatch.setattr(mm, "_jacobian_workers", counted)
+    threaded = fit_model("dahl", rec, starts=1)
+    monkeypatch.setattr(mm, "_jacobian_workers", lambda: contextlib.nullcontext({}))
+    serial = fit_model("dahl", rec, starts=1)
+    with pool() as kw:
+        assert bool(used) == bool(kw)  # (threads used wherever they can be)
+    assert threaded.values == serial.values
+    assert threaded.nrmse_train == serial.nrmse_train
+
+
 def test_model_argument_errors():
     t, x, v, volt = _drive(T=0.1)
     with pytest.raises(InerterValueError, match="unknown model"):

@@ -50,6 +50,7 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -110,7 +111,7 @@ MODELS = {
 
 
 # ------------------------------------------------------------------ compiled loops
-@njit
+@njit(nogil=True)  # (a fit's Jacobian columns run side by side in threads)
 def _bingham(p, t, x, v, volt, n_sub, out):
     fca, fcb, c0a, c0b, f0, eta = p[0], p[1], p[2], p[3], p[4], p[5]
     u = volt[0]
@@ -129,7 +130,7 @@ def _bingham(p, t, x, v, volt, n_sub, out):
 _KIND = {m: _hy.KINDS[m] for m in ("bouc-wen", "spencer", "dahl", "lugre")}
 
 
-@njit
+@njit(nogil=True)
 def _hysteretic(kind, p, t, x, v, volt, n_sub, out):
     """RK4 on (u, y, z) of the state model ``kind``, ``n_sub`` steps per sample, the drive
     linear in between."""
@@ -346,6 +347,27 @@ class ModelFit:
 DEFAULT_FIXED = {"bingham": (), "bouc-wen": ("A",), "spencer": ("A",), "dahl": (), "lugre": ()}
 
 
+@contextmanager
+def _jacobian_workers():
+    """``least_squares``' keywords that evaluate the finite-difference Jacobian's columns
+    on a thread per core, one pool for the whole fit (scipy >= 1.16; the compiled models
+    release the interpreter's lock): the same evaluations, so the same fit, in a
+    fraction of the time (a LuGre fit on 3 s of the real record: 0.67 of it, 2 cores)."""
+    import inspect
+
+    from scipy.optimize import least_squares
+
+    from ._threads import _cores
+
+    if "workers" not in inspect.signature(least_squares).parameters or _cores() < 2:
+        yield {}  # (an older scipy, or one core: one column after another)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=_cores(), thread_name_prefix="inerter-fit") as ex:
+        yield {"workers": ex.map}
+
+
 def fit_model(model: str, record, *, train: slice | None = None,
               validate: slice | None = None, start: dict | None = None, substeps: int | None = None,
               starts: int = 3, seed: int = 0, fixed: tuple | None = None,
@@ -432,16 +454,17 @@ def fit_model(model: str, record, *, train: slice | None = None,
     if global_stage:
         seeds.append(_global_stage(resid, p0[free], scale, lo[free], hi[free], global_iterations,
                                    seed))
-    for k in range(max(1, starts) + (1 if global_stage else 0)):
-        q0 = seeds[1] if global_stage and k == 1 else seeds[0]
-        if k and not (global_stage and k == 1):
-            q0 = q0 * np.exp(rng.normal(0.0, 0.5, q0.size))
-            q0 = np.where(p0[free] == 0, rng.normal(0.0, 1e-3, q0.size), q0)
-        q0 = np.clip(q0, qlo, qhi)
-        sol = least_squares(resid, q0, bounds=(qlo, qhi), x_scale=1.0, diff_step=1e-4,
-                            max_nfev=200 * len(spec.params))
-        if best is None or sol.cost < best.cost:
-            best = sol
+    with _jacobian_workers() as workers:
+        for k in range(max(1, starts) + (1 if global_stage else 0)):
+            q0 = seeds[1] if global_stage and k == 1 else seeds[0]
+            if k and not (global_stage and k == 1):
+                q0 = q0 * np.exp(rng.normal(0.0, 0.5, q0.size))
+                q0 = np.where(p0[free] == 0, rng.normal(0.0, 1e-3, q0.size), q0)
+            q0 = np.clip(q0, qlo, qhi)
+            sol = least_squares(resid, q0, bounds=(qlo, qhi), x_scale=1.0, diff_step=1e-4,
+                                max_nfev=200 * len(spec.params), **workers)
+            if best is None or sol.cost < best.cost:
+                best = sol
     wall = _time.perf_counter() - clock
     p = full(best.x)
     # standard errors from the Jacobian at the optimum: cov = s^2 (J'J)^-1 (in the
