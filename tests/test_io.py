@@ -47,3 +47,38 @@ def test_other_columns_go_through_pandas(tmp_path):
     df = pd.DataFrame({"ok": [True, False], "name": ["a", "b"], "x_m": [0.5, np.nan]})
     io.write_csv(df, tmp_path / "a.csv")
     assert (tmp_path / "a.csv").read_text() == df.to_csv(index=False, float_format="%.9g")
+
+
+def test_save_figure_draws_once_and_writes_the_bytes_savefig_writes(tmp_path, monkeypatch):
+    """``tight_layout`` leaves a do-nothing layout engine on a figure, which makes
+    ``savefig`` draw it twice; ``save_figure`` takes it off for the save (one draw, the
+    same PNG bytes) and puts it back."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.backends import backend_agg
+
+    from inerter.io import save_figure
+
+    def figure():
+        fig, ax = plt.subplots(1, 2)
+        ax[0].plot(np.sin(np.linspace(0, 9, 500)))
+        ax[1].set_xlabel("time_s")
+        fig.tight_layout()
+        return fig
+
+    draws = []
+    draw = backend_agg.FigureCanvasAgg.draw
+    monkeypatch.setattr(backend_agg.FigureCanvasAgg, "draw",
+                        lambda self: draws.append(1) or draw(self))
+    plain = figure()
+    plain.savefig(tmp_path / "plain.png", format="png")
+    n_plain = len(draws)  # (2 with the engine left on, matplotlib >= 3.6)
+    fig = figure()
+    engine = fig.get_layout_engine()
+    save_figure(fig, tmp_path / "ours.png")
+    assert len(draws) - n_plain == 1
+    assert fig.get_layout_engine() is engine
+    assert (tmp_path / "ours.png").read_bytes() == (tmp_path / "plain.png").read_bytes()
+    plt.close("all")
