@@ -103,17 +103,9 @@ def test_a_batch_may_mix_sources_of_different_sine_counts():
     each bitwise its single run; a passive batch used to refuse them."""
     from inerter import MultiSine
 
-    def net(comps):
-        n = Network()
-        n.add_node("base")
-        n.add_node("p", mass=100.0)
-        n.add_spring("k", "p", "base", 4e4)
-        n.add_friction("f", "p", "base", 400.0)
-        n.prescribe("base", MultiSine(components=comps))
-        return n
-
-    nets = [net(((0.01, 1.3, 0.2),)),
-            net(((0.01, 1.3, 0.2), (0.004, 3.1, 1.0), (0.002, 5.0, 0.0)))]
+    nets = [_driven_sdof(MultiSine(components=((0.01, 1.3, 0.2),))),
+            _driven_sdof(MultiSine(components=((0.01, 1.3, 0.2), (0.004, 3.1, 1.0),
+                                               (0.002, 5.0, 0.0))))]
     for n, rb in zip(nets, simulate_batch(nets, duration=3.0, solver="exact")):
         rs = simulate(n, duration=3.0, solver="exact")
         np.testing.assert_array_equal(rs.x, rb.x)
@@ -271,12 +263,17 @@ def test_structural_vary_with_parallel_friction_equals_rebuilt_networks():
 
 def _recorded_sdof(t):
     """A friction oscillator driven through a spring by a recorded motion on times ``t``."""
+    return _driven_sdof(Recorded(t, 0.01 * np.sin(2 * np.pi * t) + 0.004 * np.sin(9 * t)))
+
+
+def _driven_sdof(motion):
+    """A friction oscillator driven through a spring by ``motion`` (a signal)."""
     net = Network()
     net.add_node("x1")
     net.add_node("m", mass=1.0)
     net.add_spring("k", "m", "x1", 100.0)
     net.add_friction("f", "m", "ground", 0.5)
-    net.prescribe("x1", Recorded(t, 0.01 * np.sin(2 * np.pi * t) + 0.004 * np.sin(9 * t)))
+    net.prescribe("x1", motion)
     return net
 
 
