@@ -6,7 +6,8 @@ record (the first 4 s of the real damper record where ``../shared/data`` is besi
 checkout, else a synthetic one): the time of one model evaluation, the errors of each
 against a tight reference, and the whole Spencer fit with the compiled loop beside the
 same fit's cost with the scipy evaluation (its evaluations times their count: running
-it would take the better part of an hour).  The first call's compile time is printed.
+it would take the better part of an hour), and the fit searching every parameter (before
+variable projection solved the linear ones exactly).  The first call's compile time is printed.
 
 Quote the ratios, not the seconds.  Usage: ``python benchmarks/bench_mrmodels.py``.
 """
@@ -18,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
+import inerter.mrmodels as mm
 from inerter.io import Record, read_record
 from inerter.mrmodels import MODELS, auto_substeps, fit_model, model_force
 
@@ -92,17 +94,34 @@ def main():
     for name, s, e in rows:
         print(f"  {name:48s} {s * 1e3:8.1f}ms {s / base:7.1f}x {e:11.1e}")
     n = t.size
-    fit = fit_model("spencer", rec, train=slice(0, int(0.6 * n)), validate=slice(int(0.6 * n), n),
-                    starts=1)
-    evals = None
-    print(f"  whole Spencer fit (60 % / 40 %), inerter: {fit.fit_time_s:.1f} s, NRMSE "
-          f"{fit.nrmse_train:.3f} train / {fit.nrmse_validation:.3f} validation")
-    per_eval = rows[1][1] * 0.6
-    evals = fit.fit_time_s / per_eval
-    scipy_fit = evals * rows[-1][1] * 0.6
-    print(f"  the same fit with the scipy evaluation (rtol 1e-6, ~{evals:.0f} evaluations): "
-          f"about {scipy_fit / 60:.0f} min, {scipy_fit / fit.fit_time_s:.0f}x")
+    kw = dict(train=slice(0, int(0.6 * n)), validate=slice(int(0.6 * n), n), starts=1)
+    real, count = mm._evaluate, []
 
+    def counted(*a, **k):
+        count.append(1)
+        return real(*a, **k)
+
+    mm._evaluate = counted
+    try:
+        fit = fit_model("spencer", rec, **kw)
+        evals = len(count)
+        linear, mm._LINEAR = mm._LINEAR, {m: ((), None) for m in MODELS}
+        try:  # (the search over every parameter: the fit before variable projection)
+            plain = fit_model("spencer", rec, **kw)
+        finally:
+            mm._LINEAR = linear
+    finally:
+        mm._evaluate = real
+    print(f"  whole Spencer fit (60 % / 40 %), inerter: {fit.fit_time_s:.1f} s, {evals} "
+          f"evaluations, NRMSE {fit.nrmse_train:.4f} train / {fit.nrmse_validation:.4f} "
+          "validation")
+    print(f"  the same fit searching every parameter (no variable projection): "
+          f"{plain.fit_time_s:.1f} s, {plain.fit_time_s / fit.fit_time_s:.1f}x, NRMSE "
+          f"{plain.nrmse_train:.4f} / {plain.nrmse_validation:.4f}")
+    scipy_fit = evals * rows[-1][1] * 0.6
+    print(f"  the same fit with the scipy evaluation (rtol 1e-6, {evals} evaluations of "
+          f"60 % of the record): about {scipy_fit / 60:.0f} min, "
+          f"{scipy_fit / fit.fit_time_s:.0f}x")
 
 if __name__ == "__main__":
     main()

@@ -388,13 +388,13 @@ def test_a_fit_never_integrates_with_more_substeps_than_its_bound(monkeypatch):
     rec = Record("first second", rec.time[:k], rec.x1[:k], rec.force[:k],
                  velocity=rec.velocity[:k], voltage=rec.voltage[:k])
     used = []
-    real = mm.model_force
+    real = mm._evaluate  # (every integration of a model, in a fit's every stage)
 
-    def counting(*args, substeps=None, **kw):
-        used.append(substeps)
-        return real(*args, substeps=substeps, **kw)
+    def counting(spec, p, t, x, v, c, n_sub, states=None):
+        used.append(n_sub)
+        return real(spec, p, t, x, v, c, n_sub, states)
 
-    monkeypatch.setattr(mm, "model_force", counting)
+    monkeypatch.setattr(mm, "_evaluate", counting)
     fit = mm.fit_model("lugre", rec, train=slice(0, 600), validate=slice(600, k),
                        max_substeps=3, starts=1)
     calls = [u for u in used[:-2]]  # (the last two: the final train and validation runs)
@@ -404,3 +404,75 @@ def test_a_fit_never_integrates_with_more_substeps_than_its_bound(monkeypatch):
         assert fit.stderr[name] is None and fit.to_dict()["parameters"][name]["at_bound"]
     with pytest.raises(InerterValueError, match="max_substeps"):
         mm.fit_model("dahl", rec, max_substeps=0)
+
+
+@pytest.mark.parametrize("model", list(MODELS))
+def test_the_parameters_a_fit_solves_for_are_linear_and_drive_no_state(model):
+    """Variable projection rests on two facts per model, checked here for the table it
+    uses: the parameters it solves for exactly do not change the states (the same
+    integration whatever their values), and the force is affine in them — the spring
+    ``k (x − x0)`` affine in ``(k, k x0)`` — so force(θ) = f(0) + A θ for any θ."""
+    import inerter.mrmodels as mm
+
+    t, x, v, volt = _drive(T=0.5)
+    spec = MODELS[model]
+    names = list(spec.params)
+    simple, pair = mm._LINEAR[model]
+    lin = [names.index(n) for n in simple]
+    p = np.array(spec.start, dtype=float)
+    rng = np.random.default_rng(7)
+    sa, sb = np.empty((t.size, 3)), np.empty((t.size, 3))
+    q = p.copy()
+    q[lin] = p[lin] * rng.uniform(0.2, 3.0, len(lin)) + rng.uniform(0.0, 50.0, len(lin))
+    if pair:
+        q[names.index(pair[0])] *= 2.5
+        q[names.index(pair[1])] = 0.003
+    n_sub = mm.auto_substeps(model, p, t, v, volt)
+    mm._evaluate(spec, p, t, x, v, volt, n_sub, sa)
+    mm._evaluate(spec, q, t, x, v, volt, n_sub, sb)
+    np.testing.assert_array_equal(sa, sb)  # (the states do not see them)
+    free = np.ones(len(names), dtype=bool)
+    sep = mm._Separable(spec, free, np.array(spec.lower), np.array(spec.upper))
+    assert sep.nonlinear.size + len(lin) + (2 if pair else 0) == len(names)
+
+    def force(theta):  # (theta: the simple ones, then k and k x0)
+        r = p.copy()
+        r[lin] = theta[:len(lin)]
+        if pair:
+            k, kx0 = theta[len(lin):]
+            r[names.index(pair[0])], r[names.index(pair[1])] = k, kx0 / k
+        return sep._force(r, x, v, sa)
+
+    m = len(lin) + (2 if pair else 0)
+    if not m:
+        return
+    ref = np.abs(np.r_[p[lin], [1e4, 10.0] if pair else []]) + 1.0
+    a, b = (ref * rng.uniform(0.1, 3.0, m) for _ in range(2))
+    fa, fb = force(a), force(b)
+    for lam in (0.25, 0.6, 1.5):  # (affine: the force of a blend is the blend of forces)
+        np.testing.assert_allclose(force(lam * a + (1 - lam) * b), lam * fa + (1 - lam) * fb,
+                                   rtol=1e-9, atol=1e-9 * np.max(np.abs(fa) + np.abs(fb)))
+
+
+@pytest.mark.parametrize("model", ["bingham", "dahl"])
+def test_the_separable_fit_is_at_least_as_good_as_least_squares_on_every_parameter(
+        model, monkeypatch):
+    """The fit that solves the linear parameters exactly (variable projection) ends at a
+    train error no worse than ``least_squares`` over all the parameters from the same
+    start (the fit with an empty table of linear parameters), on a record another model
+    made (Spencer's, with noise: no parameter set fits it exactly)."""
+    import inerter.mrmodels as mm
+
+    t, x, v, volt = _drive(fs=1000.0, T=2.0)
+    volt = np.where((t % 1.0) < 0.5, 0.0, 2.25)
+    F = model_force("spencer", {}, t, x, v, volt)
+    rng = np.random.default_rng(3)
+    rec = Record("syn", t, x, F + 0.02 * np.std(F) * rng.standard_normal(t.size), velocity=v,
+                 voltage=volt)
+    n = t.size
+    kw = dict(train=slice(0, 2 * n // 3), validate=slice(2 * n // 3, n), starts=1)
+    sep = fit_model(model, rec, **kw)
+    monkeypatch.setattr(mm, "_LINEAR", {m: ((), None) for m in MODELS})
+    plain = fit_model(model, rec, **kw)
+    assert sep.nrmse_train <= plain.nrmse_train * (1 + 1e-3), (sep.nrmse_train,
+                                                                plain.nrmse_train)
