@@ -163,9 +163,11 @@ def test_a_fit_on_threads_is_the_fit_one_column_after_another(monkeypatch):
                 "workers": lambda f, it: used.append(1) or inner(f, it)}
 
     monkeypatch.setattr(mm, "_jacobian_workers", counted)
-    threaded = fit_model("dahl", rec, starts=1)
+    # (32 substeps: integrations long enough that threads overlap, so a buffer two
+    # evaluations shared would show)
+    threaded = fit_model("dahl", rec, starts=1, substeps=32)
     monkeypatch.setattr(mm, "_jacobian_workers", lambda: contextlib.nullcontext({}))
-    serial = fit_model("dahl", rec, starts=1)
+    serial = fit_model("dahl", rec, starts=1, substeps=32)
     with pool() as kw:
         assert bool(used) == bool(kw)  # (threads used wherever they can be)
     assert threaded.values == serial.values
@@ -193,12 +195,10 @@ def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data()
     r = read_record(DATA, columns=REAL_MAP)
     n = r.time.size
     tr, va = slice(0, int(0.6 * n)), slice(int(0.6 * n), n)
-    # (LuGre left out here: on the whole record its stiff bristles cost minutes; the
-    # report's 8-s section and test_lugre_on_the_real_record fit it)
-    fits = {m: fit_model(m, r, train=tr, validate=va, starts=1) for m in MODELS if m != "lugre"}
+    fits = {m: fit_model(m, r, train=tr, validate=va, starts=1) for m in MODELS}
     e = {m: f.nrmse_validation for m, f in fits.items()}
     assert e["bingham"] < 0.4  # (the fits explain the force at all)
-    for m in ("bouc-wen", "spencer", "dahl"):
+    for m in ("bouc-wen", "spencer", "dahl", "lugre"):
         assert e[m] < 0.75 * e["bingham"], e
     for f in fits.values():  # held-out error close to the training error: no over-fit
         assert f.nrmse_validation < 1.2 * f.nrmse_train

@@ -502,7 +502,6 @@ def fit_model(model: str, record, *, train: slice | None = None,
             nl = sep.nonlinear
             snl = np.where(np.abs(p0[nl]) > 0, np.abs(p0[nl]), 1.0)
             m = sl.stop - sl.start
-            st = np.empty((m, 3))
             fs = np.std(F[sl])
 
             def reduced(qn):
@@ -516,6 +515,7 @@ def fit_model(model: str, record, *, train: slice | None = None,
                     n_sub = _substeps(spec, p, *extent)
                     if n_sub > cap:
                         return np.full(m, 10.0 * math.log(n_sub / cap) + 10.0), None
+                st = np.empty((m, 3))  # (its own: the Jacobian's columns run on threads)
                 try:
                     _evaluate(spec, p, t[sl], x[sl], v[sl], volt[sl], n_sub, st)
                 except InerterValueError:
