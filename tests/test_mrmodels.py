@@ -191,7 +191,10 @@ def test_model_argument_errors():
 @pytest.mark.slow
 @pytest.mark.skipif(not DATA.exists(), reason="the shared data folder is not beside this checkout")
 def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data():
-    """Fit on the first 60 % of the real record, judge on the last 40 %."""
+    """Fit on the first 60 % of the real record, judge on the last 40 % (measured held
+    out: Bingham 0.321, Dahl 0.192, Bouc-Wen 0.185, Spencer 0.179, and LuGre — Dahl's
+    pre-sliding plus a Stribeck curve and bristle damping, started where it is the Dahl
+    model — 0.166)."""
     r = read_record(DATA, columns=REAL_MAP)
     n = r.time.size
     tr, va = slice(0, int(0.6 * n)), slice(int(0.6 * n), n)
@@ -200,6 +203,7 @@ def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data()
     assert e["bingham"] < 0.4  # (the fits explain the force at all)
     for m in ("bouc-wen", "spencer", "dahl", "lugre"):
         assert e[m] < 0.75 * e["bingham"], e
+    assert e["lugre"] < e["dahl"], e  # (the Stribeck curve and bristle damping pay)
     for f in fits.values():  # held-out error close to the training error: no over-fit
         assert f.nrmse_validation < 1.2 * f.nrmse_train
     assert fits["spencer"].bic < fits["bingham"].bic
@@ -357,22 +361,6 @@ def test_the_global_stage_finds_the_basin_from_far_away():
     for k, tv in zip(spec.params, truth):
         if tv:
             assert fit.values[k] == pytest.approx(tv, rel=1e-3), k
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(not DATA.exists(), reason="the shared data folder is not beside this checkout")
-def test_lugre_on_the_real_record():
-    """LuGre (Dahl's pre-sliding plus a Stribeck curve and bristle damping), started where
-    it is the Dahl model, fits the first 8 s of the record and beats Bingham and Dahl on
-    the held-out 40 % (measured: 0.169 against 0.193 and 0.321)."""
-    r = read_record(DATA, columns=REAL_MAP)
-    k = int(8.0 * r.sample_rate)
-    rec = Record(r.name, r.time[:k], r.x1[:k], r.force[:k], velocity=r.velocity[:k],
-                 voltage=r.voltage[:k])
-    tr, va = slice(0, int(0.6 * k)), slice(int(0.6 * k), k)
-    e = {m: fit_model(m, rec, train=tr, validate=va).nrmse_validation
-         for m in ("bingham", "dahl", "lugre")}
-    assert e["lugre"] < e["dahl"] < 0.75 * e["bingham"], e
 
 
 def test_a_fit_never_integrates_with_more_substeps_than_its_bound(monkeypatch):
