@@ -464,3 +464,17 @@ def test_the_separable_fit_is_at_least_as_good_as_least_squares_on_every_paramet
     plain = fit_model(model, rec, **kw)
     assert sep.nrmse_train <= plain.nrmse_train * (1 + 1e-3), (sep.nrmse_train,
                                                                 plain.nrmse_train)
+
+
+def test_compare_models_reports_each_fit_as_it_starts():
+    """``progress`` hears of each model before its fit and once at the end, in order."""
+    from inerter.mrmodels import compare_models
+
+    t, x, v, volt = _drive(fs=1000.0, T=2.0)
+    F = model_force("bingham", {}, t, x, v, volt)
+    rec = Record("syn", t, x, F + 0.01 * np.std(F) * np.sin(31 * t), velocity=v, voltage=volt)
+    heard = []
+    comp = compare_models(["bingham", "dahl"], rec, starts=1,
+                          progress=lambda *a: heard.append(a))
+    assert heard == [(0, 2, "bingham"), (1, 2, "dahl"), (2, 2, None)]
+    assert comp.best == "bingham"

@@ -1162,8 +1162,17 @@ def _identify_models(records, names, cmap, validate, train_fraction, global_sear
                                "give a second one with --validate.")
     rec = read_record(records[0], columns=cmap)
     other = read_record(validate, columns=cmap) if validate else None
-    comp = compare_models(names, rec, train_fraction=train_fraction, validate=other,
-                          global_stage=global_search)
+    from rich.progress import Progress
+
+    with Progress(transient=True) as prog:
+        task = prog.add_task("fitting", total=len(names))
+
+        def fitting(done, total, model):
+            prog.update(task, completed=done, description=f"fitting {model}" if model
+                        else "fitted")
+
+        comp = compare_models(names, rec, train_fraction=train_fraction, validate=other,
+                              global_stage=global_search, progress=fitting)
     write_text(comp.to_json(), output)
     if report_path:
         write_text(comp.to_markdown(), report_path)

@@ -746,12 +746,15 @@ class ModelComparison:
 
 def compare_models(models, record, *, train_fraction: float | None = None, validate=None,
                    starts: int = 3, substeps: int | None = None,
-                   global_stage: bool = False) -> ModelComparison:
+                   global_stage: bool = False, progress=None) -> ModelComparison:
     """Fit each of ``models`` to ``record`` and judge them on data the fits did not see:
     the record's last ``1 - train_fraction`` (default 0.4 of it) or, with ``validate``
     (another record), that whole record.  A degenerate record is refused before fitting,
     and a model that leaves more than half the force unexplained on its own training
-    part (NRMSE > :data:`inerter.identify.POOR_FIT`) raises instead of being compared."""
+    part (NRMSE > :data:`inerter.identify.POOR_FIT`) raises instead of being compared.
+
+    ``progress(done, total, model)``, when given, is called before each fit (``model``:
+    the one starting) and once at the end (``done == total``, ``model`` None)."""
     models = [models] if isinstance(models, str) else list(models)
     if not models:
         raise InerterValueError("give at least one model.")
@@ -784,7 +787,9 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
             raise InerterValueError(f"`train_fraction` must be in [0.1, 1], got {frac!r}.")
         tr, va = slice(0, int(frac * n)), None
     fits = {}
-    for m in models:
+    for k, m in enumerate(models):
+        if progress is not None:
+            progress(k, len(models), m)
         f = fit_model(m, record, train=tr, validate=va, starts=starts, substeps=substeps,
                       global_stage=global_stage)
         if validate is not None:
@@ -796,6 +801,8 @@ def compare_models(models, record, *, train_fraction: float | None = None, valid
                 "unexplained on its own training part (more than half): check the columns' "
                 "units and scales (--columns NAME=COLUMN*SCALE) and that force_N is the force.")
         fits[m] = f
+    if progress is not None:
+        progress(len(models), len(models), None)
     return ModelComparison(record.name, fits, (tr.start, tr.stop),
                            None if va is None else (va.start, va.stop),
                            None if validate is None else validate.name)

@@ -1228,8 +1228,11 @@ def _real_damper_section(out: Path, record, columns: str, progress, seconds: flo
     rec = Record(full.name, full.time[:k], full.x1[:k], full.force[:k], velocity=full.velocity[:k]
                  if full.velocity is not None else None,
                  voltage=full.voltage[:k] if full.voltage is not None else None)
-    comp = compare_models(["bingham", "dahl", "lugre", "bouc-wen", "spencer"], rec,
-                          train_fraction=train_fraction)
+    models = ["bingham", "dahl", "lugre", "bouc-wen", "spencer"]
+    if progress:
+        progress(f"  real MR damper: fitting {', '.join(models)} to the first "
+                 f"{rec.time[-1] - rec.time[0]:.0f} s of {rec.name} (about 40 s on 2 cores)")
+    comp = compare_models(models, rec, train_fraction=train_fraction)
     if progress:
         progress("  real MR damper: " + ", ".join(
             f"{m} {f.nrmse_validation:.3f}" for m, f in comp.fits.items()) + " NRMSE held out")
