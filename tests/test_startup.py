@@ -10,14 +10,17 @@ import pytest
 
 
 def test_a_fresh_cache_is_cold_and_a_background_compile_fills_it(tmp_path):
+    """With the MR-damper models' kernel (6 s to compile, where the Runge-Kutta kernel
+    the report compiles this way takes 40-50 s: the same machinery; the suite's own
+    warm-up compiles that one so on every fresh checkout)."""
     code = (
         "from inerter.engine._jit import cache_is_warm\n"
         "from inerter.engine.warmup import compile_in_background, finish_background\n"
-        "print(cache_is_warm('rk'), cache_is_warm('exact'))\n"
-        "p = compile_in_background(['rk'])\n"
+        "print(cache_is_warm('models'), cache_is_warm('exact'))\n"
+        "p = compile_in_background(['models'])\n"
         "finish_background(p, timeout=600)\n"
-        "print(p is not None, p.returncode, cache_is_warm('rk'), cache_is_warm('exact'))\n"
-        "print(compile_in_background(['rk']) is None)\n"
+        "print(p is not None, p.returncode, cache_is_warm('models'), cache_is_warm('exact'))\n"
+        "print(compile_in_background(['models']) is None)\n"
     )
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
@@ -25,7 +28,7 @@ def test_a_fresh_cache_is_cold_and_a_background_compile_fills_it(tmp_path):
     assert p.returncode == 0, p.stderr
     lines = p.stdout.split("\n")
     assert lines[0] == "False False"  # nothing compiled yet
-    assert lines[1] == "True 0 True False"  # the other process compiled the RK kernel only
+    assert lines[1] == "True 0 True False"  # the other process compiled that kernel only
     assert lines[2] == "True"  # nothing left to do
 
 
