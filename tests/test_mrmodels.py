@@ -188,26 +188,33 @@ def test_model_argument_errors():
         fit_model("spencer", Record("r.csv", t, x, x, velocity=v), train=slice(0, 20))
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(not DATA.exists(), reason="the shared data folder is not beside this checkout")
-def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data():
-    """Fit on the first 60 % of the real record, judge on the last 40 % (measured held
-    out: Bingham 0.321, Dahl 0.192, Bouc-Wen 0.185, Spencer 0.179, and LuGre — Dahl's
-    pre-sliding plus a Stribeck curve and bristle damping, started where it is the Dahl
-    model — 0.166)."""
+def _real_fits(models):
+    """``models`` fitted (one start) to the first 60 % of the real record, judged on
+    the last 40 %."""
     r = read_record(DATA, columns=REAL_MAP)
     n = r.time.size
     tr, va = slice(0, int(0.6 * n)), slice(int(0.6 * n), n)
-    fits = {m: fit_model(m, r, train=tr, validate=va, starts=1) for m in MODELS}
+    return {m: fit_model(m, r, train=tr, validate=va, starts=1) for m in models}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not DATA.exists(), reason="the shared data folder is not beside this checkout")
+@pytest.mark.parametrize("model", ["dahl", "lugre", "bouc-wen", "spencer"])
+def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data(model):
+    """Fit on the first 60 % of the real record, judge on the last 40 % (measured held
+    out: Bingham 0.321, Dahl 0.192, Bouc-Wen 0.185, Spencer 0.179, and LuGre — Dahl's
+    pre-sliding plus a Stribeck curve and bristle damping, started where it is the Dahl
+    model — 0.166).  One model a test, so that the workers share them."""
+    fits = _real_fits(["bingham", model] + (["dahl"] if model == "lugre" else []))
     e = {m: f.nrmse_validation for m, f in fits.items()}
     assert e["bingham"] < 0.4  # (the fits explain the force at all)
-    for m in ("bouc-wen", "spencer", "dahl", "lugre"):
-        assert e[m] < 0.75 * e["bingham"], e
-    assert e["lugre"] < e["dahl"], e  # (the Stribeck curve and bristle damping pay)
+    assert e[model] < 0.75 * e["bingham"], e
+    if model == "lugre":
+        assert e["lugre"] < e["dahl"], e  # (the Stribeck curve and bristle damping pay)
     for f in fits.values():  # held-out error close to the training error: no over-fit
         assert f.nrmse_validation < 1.2 * f.nrmse_train
-    assert fits["spencer"].bic < fits["bingham"].bic
-    assert nrmse(r.force, r.force) == 0.0
+    assert fits[model].bic < fits["bingham"].bic
+    assert nrmse(np.arange(5.0), np.arange(5.0)) == 0.0
 
 
 @pytest.mark.skipif(not DATA.exists(), reason="the shared data folder is not beside this checkout")
