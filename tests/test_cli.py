@@ -194,6 +194,9 @@ def test_a_cold_cache_is_announced_for_the_kernels_the_command_needs(tmp_path):
     assert _kernels_of("ride", {}) == ("exact",)
     assert _kernels_of("sweep", {"system_": "ride"}) == ("exact-batch",)
     assert _kernels_of("sweep", {}) == ("lanes",)
+    assert _kernels_of("identify", {"model": "eq7"}) == ("exact",)  # (it runs the rig)
+    assert _kernels_of("identify", {"model": "bingham,spencer"}) == ("models",)
+    assert _kernels_of("predict", {}) == ("models",)
     master, slave = pty.openpty()
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"), HOME=str(tmp_path))
     p = subprocess.run([sys.executable, "-m", "inerter.cli", "ride", "--road-class", "Z",

@@ -35,6 +35,9 @@ def _kernels_of(command: str, params: dict) -> tuple:
     if command == "sweep":
         system = params.get("system_") or "rig"
         return {"rig": ("lanes",), "ride": ("exact-batch",)}.get(system, ("exact",))
+    if command == "predict" or (command == "identify" and
+                                str(params.get("model") or "eq7") != "eq7"):
+        return ("models",)  # (the MR-damper models' loop only)
     return ("exact",)  # (the passive and the compiled-law runs' one kernel)
 
 
@@ -70,9 +73,13 @@ class _Command(click.Command):
         if self.name in _SIMULATING and sys.stderr.isatty():  # (a person waits: say why)
             from .engine._jit import cache_is_warm
 
-            if not all(cache_is_warm(k) for k in _kernels_of(self.name, ctx.params)):
-                click.echo("inerter: compiling the simulation engine once (about a minute on "
-                           "a 2-core machine); later runs start at once.", err=True)
+            kernels = _kernels_of(self.name, ctx.params)
+            if not all(cache_is_warm(k) for k in kernels):
+                what, took = (("the MR-damper models", "a few seconds") if kernels == ("models",)
+                              else ("the simulation engine", "about a minute on a 2-core "
+                                                             "machine"))
+                click.echo(f"inerter: compiling {what} once ({took}); later runs start at "
+                           "once.", err=True)
         # a result written to standard output keeps it clean: the status line goes to stderr
         to_stdout = any(str(v) == "-" for v in outputs.values())
         quiet = contextlib.redirect_stdout(sys.stderr) if to_stdout else contextlib.nullcontext()
