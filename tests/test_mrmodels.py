@@ -399,6 +399,9 @@ def test_a_fit_never_integrates_with_more_substeps_than_its_bound(monkeypatch):
         assert fit.stderr[name] is None and fit.to_dict()["parameters"][name]["at_bound"]
     with pytest.raises(InerterValueError, match="max_substeps"):
         mm.fit_model("dahl", rec, max_substeps=0)
+    for bad in (0, 2.5):  # (refused before any integration, not a division by zero)
+        with pytest.raises(InerterValueError, match="`substeps` must be an integer >= 1"):
+            mm.fit_model("dahl", rec, substeps=bad)
 
 
 @pytest.mark.parametrize("model", list(MODELS))

@@ -476,6 +476,8 @@ def fit_model(model: str, record, *, train: slice | None = None,
     cap = max(256, 8 * _substeps(spec, p0, *extent)) if max_substeps is None else max_substeps
     if not isinstance(cap, (int, np.integer)) or cap < 1:
         raise InerterValueError(f"`max_substeps` must be an integer >= 1, got {max_substeps!r}.")
+    if substeps is not None and (not isinstance(substeps, (int, np.integer)) or substeps < 1):
+        raise InerterValueError(f"`substeps` must be an integer >= 1, got {substeps!r}.")
 
     def resid(q):
         n_sub = substeps
