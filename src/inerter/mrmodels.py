@@ -427,9 +427,10 @@ def fit_model(model: str, record, *, train: slice | None = None,
     1973).  The search, its random starts and its global stage then run over the
     nonlinear parameters only (Bouc–Wen: three of nine, Dahl two of eight, Spencer ten
     of twelve), and one ``least_squares`` over all the free parameters from that
-    optimum gives the Jacobian for the standard errors.  On the first 8 s of the real record (60 % train) this reaches the same
-    optima as the search over every parameter, to four digits of NRMSE, 1.4–9 times
-    sooner (Dahl 6.1 → 0.7 s, Bouc–Wen 25 → 7.4 s, LuGre 63 → 17 s, Spencer 21 → 15 s).
+    optimum gives the Jacobian for the standard errors.  On the first 8 s of the real
+    record (60 % train) this reaches the same optima as the search over every
+    parameter, to four digits of NRMSE, 1.4–9 times sooner (Dahl 6.1 → 0.7 s,
+    Bouc–Wen 25 → 7.4 s, LuGre 63 → 17 s, Spencer 21 → 15 s).
 
     Each evaluation is held to ``max_substeps`` Runge–Kutta steps per sample (default
     eight times what the start needs, at least 256; with ``substeps`` given, that many):
@@ -453,8 +454,9 @@ def fit_model(model: str, record, *, train: slice | None = None,
     if tr.size <= 3 * len(spec.params):
         raise InerterValueError(f"{record.name}: {tr.size} training samples are too few for "
                                 f"{len(spec.params)} parameters of {model!r}.")
-    t, x, v = record.time, record.x1, record.velocity
-    F = record.force
+    # (as the compiled loops take them, once: every evaluation runs on slices of these)
+    t, x, v, F, volt = (np.ascontiguousarray(a, dtype=float) for a in
+                        (record.time, record.x1, record.velocity, record.force, volt))
     p0 = _param_vector(spec, dict(start or {}))
     lo = np.array(spec.lower, dtype=float)
     hi = np.array(spec.upper, dtype=float)
@@ -479,17 +481,25 @@ def fit_model(model: str, record, *, train: slice | None = None,
     if substeps is not None and (not isinstance(substeps, (int, np.integer)) or substeps < 1):
         raise InerterValueError(f"`substeps` must be an integer >= 1, got {substeps!r}.")
 
-    def resid(q):
+    m = sl.stop - sl.start
+    fs = np.std(F[sl])
+
+    def integrate(p, states=None):
+        """The force along the training part with ``p`` (its states into ``states``),
+        or None and the penalty residual where it cannot be had."""
         n_sub = substeps
         if n_sub is None:
-            n_sub = _substeps(spec, full(q), *extent)
+            n_sub = _substeps(spec, p, *extent)
             if n_sub > cap:  # (too stiff for the record: a penalty that grows with it)
-                return np.full(sl.stop - sl.start, 10.0 * math.log(n_sub / cap) + 10.0)
+                return None, np.full(m, 10.0 * math.log(n_sub / cap) + 10.0)
         try:
-            f = model_force(model, full(q), t[sl], x[sl], v[sl], volt[sl], substeps=n_sub)
+            return _evaluate(spec, p, t[sl], x[sl], v[sl], volt[sl], int(n_sub), states), None
         except InerterValueError:
-            return np.full(sl.stop - sl.start, 1e6)
-        return (f - F[sl]) / np.std(F[sl])
+            return None, np.full(m, 1e6)
+
+    def resid(q):
+        f, penalty = integrate(full(q))
+        return penalty if f is None else (f - F[sl]) / fs
 
     rng = np.random.default_rng(seed)
     clock = _time.perf_counter()
@@ -503,8 +513,6 @@ def fit_model(model: str, record, *, train: slice | None = None,
         else:  # the linear parameters solved for at each point of the others
             nl = sep.nonlinear
             snl = np.where(np.abs(p0[nl]) > 0, np.abs(p0[nl]), 1.0)
-            m = sl.stop - sl.start
-            fs = np.std(F[sl])
 
             def reduced(qn):
                 """The scaled residual with the linear parameters at their best for the
@@ -512,16 +520,10 @@ def fit_model(model: str, record, *, train: slice | None = None,
                 parameter vector (None where penalised)."""
                 p = p0.copy()
                 p[nl] = qn * snl
-                n_sub = substeps
-                if n_sub is None:
-                    n_sub = _substeps(spec, p, *extent)
-                    if n_sub > cap:
-                        return np.full(m, 10.0 * math.log(n_sub / cap) + 10.0), None
                 st = np.empty((m, 3))  # (its own: the Jacobian's columns run on threads)
-                try:
-                    _evaluate(spec, p, t[sl], x[sl], v[sl], volt[sl], n_sub, st)
-                except InerterValueError:
-                    return np.full(m, 1e6), None
+                f, penalty = integrate(p, st)
+                if f is None:
+                    return penalty, None
                 if not np.all(np.isfinite(st)):  # (a state the held values hid)
                     return np.full(m, 1e6), None
                 r, p = sep.solve(p, x[sl], v[sl], st, F[sl], p0)
