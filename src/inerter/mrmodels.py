@@ -408,8 +408,9 @@ def fit_model(model: str, record, *, train: slice | None = None,
     """Fit ``model`` to a record's force (``record``: an :class:`~inerter.io.Record` with
     a velocity, and a voltage for the voltage-dependent models) by
     :func:`scipy.optimize.least_squares` within the model's bounds, from ``start`` (by
-    default Spencer et al.'s values) and ``starts - 1`` random perturbations of it (the
-    best is kept), the parameters in ``fixed`` (default :data:`DEFAULT_FIXED`) held;
+    default Spencer et al.'s values) and ``starts - 1`` random perturbations of it (each
+    to a loose tolerance, the best then on to convergence), the parameters in ``fixed``
+    (default :data:`DEFAULT_FIXED`) held;
     judged on ``validate`` (samples the fit did not see: the model runs on
     through the record, so its states at the validation samples are those the record
     gives them).
@@ -427,10 +428,11 @@ def fit_model(model: str, record, *, train: slice | None = None,
     1973).  The search, its random starts and its global stage then run over the
     nonlinear parameters only (Bouc–Wen: three of nine, Dahl two of eight, Spencer ten
     of twelve), and one ``least_squares`` over all the free parameters from that
-    optimum gives the Jacobian for the standard errors.  On the first 8 s of the real
-    record (60 % train) this reaches the same optima as the search over every
-    parameter, to four digits of NRMSE, 1.4–9 times sooner (Dahl 6.1 → 0.7 s,
-    Bouc–Wen 25 → 7.4 s, LuGre 63 → 17 s, Spencer 21 → 15 s).
+    optimum (to the same tolerance, :data:`_POLISH_TOL`) gives the Jacobian for the
+    standard errors.  On the first 8 s of the real record (60 % train) this reaches the
+    same optima as the search over every parameter, to four digits of NRMSE, 1.4–9
+    times sooner (Dahl 6.1 → 0.7 s, Bouc–Wen 25 → 7.4 s, LuGre 63 → 17 s, Spencer 21 →
+    15 s).
 
     Each evaluation is held to ``max_substeps`` Runge–Kutta steps per sample (default
     eight times what the start needs, at least 256; with ``substeps`` given, that many):
@@ -541,7 +543,8 @@ def fit_model(model: str, record, *, train: slice | None = None,
             q0 = p0[free] / scale if p_sep is None else p_sep[free] / scale
             # the whole problem from there: the optimum, and its Jacobian for the errors
             best = least_squares(resid, np.clip(q0, qlo, qhi), bounds=(qlo, qhi), x_scale=1.0,
-                                 diff_step=1e-4, max_nfev=200 * len(spec.params), **workers)
+                                 diff_step=1e-4, max_nfev=200 * len(spec.params),
+                                 ftol=_POLISH_TOL, xtol=_POLISH_TOL, **workers)
     wall = _time.perf_counter() - clock
     p = full(best.x)
     # standard errors from the Jacobian at the optimum: cov = s^2 (J'J)^-1 (in the
@@ -580,6 +583,17 @@ def fit_model(model: str, record, *, train: slice | None = None,
 #: polish over all of them that follows ends it to scipy's default, 1e-8 (on the real
 #: record: the same optima to five digits, a fifth to a third fewer integrations)
 _REDUCED_TOL = 1e-6
+
+#: the ftol and xtol of the polish over every free parameter from the separable optimum
+#: (which is already the optimum: the polish's work is the Jacobian for the standard
+#: errors, and a step or two)
+_POLISH_TOL = 1e-6
+
+#: the ftol and xtol of each start of a multistart but the best, which then goes on to
+#: the search's own tolerance (on the first 8 s of the real record, Spencer's three
+#: starts end within 0.03 % of one another's cost at this tolerance, LuGre's third in a
+#: basin 8 % higher: the ranking holds, at a quarter to a third fewer integrations)
+_ROUGH_TOL = 1e-3
 
 #: the parameters each model's force is linear in, its states given (they do not enter
 #: the state equations), and the spring ``k (x − x0)`` it is bilinear in: a fit solves
@@ -677,24 +691,33 @@ def _multistart(resid, q_start, zero, qlo, qhi, starts, global_stage, global_ite
     """``least_squares`` of ``resid`` from ``q_start`` and ``starts - 1`` random
     perturbations of it (``zero``: the coordinates whose start is 0, perturbed around
     it), plus the best point of a differential evolution with ``global_stage``: the
-    best solution."""
+    best solution.  With more than one start, each runs to :data:`_ROUGH_TOL` only (to
+    the floor of its basin, within a tenth of a per cent), and the best of them goes on
+    from there to ``tol``."""
     from scipy.optimize import least_squares
+
+    def solve(q0, t):
+        return least_squares(resid, q0, bounds=(qlo, qhi), x_scale=1.0, diff_step=1e-4,
+                             max_nfev=max_nfev, ftol=t, xtol=t, **workers)
 
     seeds = [q_start]
     if global_stage:
         seeds.append(_global_stage(resid, q_start, np.ones_like(q_start), qlo, qhi,
                                    global_iterations, seed))
+    n = max(1, starts) + (1 if global_stage else 0)
+    rough = max(tol, _ROUGH_TOL) if n > 1 else tol
     best = None
-    for k in range(max(1, starts) + (1 if global_stage else 0)):
+    for k in range(n):
         q0 = seeds[1] if global_stage and k == 1 else seeds[0]
         if k and not (global_stage and k == 1):
             q0 = q0 * np.exp(rng.normal(0.0, 0.5, q0.size))
             q0 = np.where(zero, rng.normal(0.0, 1e-3, q0.size), q0)
-        q0 = np.clip(q0, qlo, qhi)
-        sol = least_squares(resid, q0, bounds=(qlo, qhi), x_scale=1.0, diff_step=1e-4,
-                            max_nfev=max_nfev, ftol=tol, xtol=tol, **workers)
+        sol = solve(np.clip(q0, qlo, qhi), rough)
         if best is None or sol.cost < best.cost:
             best = sol
+    if rough > tol:
+        sol = solve(best.x, tol)
+        best = sol if sol.cost <= best.cost else best
     return best
 
 
