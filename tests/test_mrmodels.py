@@ -508,6 +508,29 @@ def test_the_separable_fit_is_at_least_as_good_as_least_squares_on_every_paramet
                                                                 plain.nrmse_train)
 
 
+def test_the_comparison_figure_shows_the_liveliest_second():
+    """The figure's default window is the second of the largest force variance (the real
+    record's last 3 s are the rig at rest: the last second showed nothing), within the
+    samples asked for (``identify --plot``: those held out)."""
+    from inerter.plotting import liveliest_window, model_comparison_figure
+
+    t = np.arange(0.0, 10.0, 1e-3)
+    f = np.where((t > 4.2) & (t < 5.6), 1e3 * np.sin(2 * np.pi * 5 * t), 1.0)
+    f = f + np.where((t > 7.0) & (t < 7.8), 200.0 * np.sin(2 * np.pi * 3 * t), 0.0)
+    lo, hi = liveliest_window(t, f)
+    assert 4.2 <= lo and hi <= 5.6 and hi - lo == pytest.approx(1.0)
+    k = int(np.searchsorted(t, 6.0))
+    lo, hi = liveliest_window(t, f, within=(k, t.size))
+    assert 6.0 <= lo < 7.05 and hi >= 7.8  # (the later burst, nearly all of it)
+    assert liveliest_window(t[:500], f[:500]) == (t[0], t[499])  # (shorter: all of it)
+    rec = Record("r.csv", t, 1e-3 * np.sin(t), f, velocity=1e-3 * np.cos(t))
+    fig, axes = model_comparison_figure(rec, {"same": f}, within=(k, t.size))
+    assert axes[0].get_title() == f"r.csv: {lo:.2f}-{hi:.2f} s"
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
 def test_compare_models_reports_each_fit_as_it_starts():
     """``progress`` hears of each model before its fit and once at the end, in order."""
     from inerter.mrmodels import compare_models

@@ -1189,7 +1189,8 @@ def _identify_models(records, names, cmap, validate, train_fraction, global_sear
         target = other or rec
         preds = {m: f.force(target.time, target.x1, target.velocity, target.voltage)
                  for m, f in comp.fits.items()}
-        fig, _ = model_comparison_figure(target, preds)
+        # (the liveliest second of the data the fit did not see)
+        fig, _ = model_comparison_figure(target, preds, within=None if other else comp.validation)
         save_figure(fig, plot, dpi=100)
     click.echo(f"wrote {output}: " + ", ".join(
         f"{m} NRMSE {f.nrmse_train:.3f} train / "

@@ -5,7 +5,7 @@ import numpy as np
 
 __all__ = ["rig_loops", "force_time", "fit_overlay", "tracking_figure",
            "isolator_figure", "transmissibility_figure", "road_figure", "ride_figure",
-           "model_comparison_figure"]
+           "model_comparison_figure", "liveliest_window"]
 
 
 def _mpl():
@@ -266,18 +266,41 @@ def ride_figure(ride, *, seconds: float = 5.0, axes=None):
     return fig, np.asarray(axes)
 
 
+def liveliest_window(time, force, *, length: float = 1.0, within: tuple | None = None):
+    """``(start, end)`` [s]: the ``length`` seconds of a record whose ``force`` [N] varies
+    most (largest variance), among the samples ``within`` (``(first, stop)`` indices,
+    default all) -- the part worth looking at, not a pause at the record's end.  The
+    whole range where it is shorter than ``length``."""
+    t = np.asarray(time, dtype=float)
+    f = np.asarray(force, dtype=float)
+    i0, i1 = within if within is not None else (0, t.size)
+    t, f = t[i0:i1], f[i0:i1]
+    if t.size < 2 or t[-1] - t[0] <= length:
+        return (float(t[0]), float(t[-1])) if t.size else (0.0, length)
+    c1 = np.concatenate([[0.0], np.cumsum(f - f.mean())])
+    c2 = np.concatenate([[0.0], np.cumsum((f - f.mean()) ** 2)])
+    end = np.searchsorted(t, t + length, side="right")  # (window k: samples k .. end[k]-1)
+    ok = end < t.size
+    k = np.arange(t.size)[ok]
+    n = end[ok] - k
+    var = (c2[end[ok]] - c2[k]) / n - ((c1[end[ok]] - c1[k]) / n) ** 2
+    best = int(k[np.argmax(var)])
+    return float(t[best]), float(t[best] + length)
+
+
 def model_comparison_figure(record, predictions: dict, *, window: tuple | None = None,
-                            axes=None):
+                            axes=None, within: tuple | None = None):
     """Measured against predicted force for several models (``predictions``: name ->
-    force [N] on ``record.time``): a time trace over ``window`` (s, default the last
-    second), and the force-velocity and force-displacement loops over it."""
+    force [N] on ``record.time``): a time trace over ``window`` (s; default the second
+    of the liveliest measured force among the samples ``within``, :func:`liveliest_window`),
+    and the force-velocity and force-displacement loops over it."""
     plt = _mpl()
     if axes is None:
         fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     else:
         fig = axes[0].figure
     t = record.time
-    lo, hi = window if window is not None else (t[-1] - 1.0, t[-1])
+    lo, hi = window if window is not None else liveliest_window(t, record.force, within=within)
     sel = (t >= lo) & (t <= hi)
     axes[0].plot(t[sel], record.force[sel] / 1e3, color="0.55", lw=1.6, label="measured")
     axes[1].plot(record.velocity[sel], record.force[sel] / 1e3, ".", ms=1.0, color="0.6")
