@@ -1169,9 +1169,10 @@ def _identify_models(records, names, cmap, validate, train_fraction, global_sear
                                "give a second one with --validate.")
     rec = read_record(records[0], columns=cmap)
     other = read_record(validate, columns=cmap) if validate else None
-    from rich.progress import Progress
+    from rich.progress import Progress, TimeElapsedColumn
 
-    with Progress(transient=True) as prog:
+    # (one model's fit can take half a minute: the elapsed time shows it is moving)
+    with Progress(*Progress.get_default_columns(), TimeElapsedColumn(), transient=True) as prog:
         task = prog.add_task("fitting", total=len(names))
 
         def fitting(done, total, model):
