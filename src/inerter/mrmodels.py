@@ -233,8 +233,13 @@ def _evaluate(spec: _Model, p, t, x, v, c, n_sub: int, states=None) -> np.ndarra
     return out
 
 
-def _global_stage(resid, p0, scale, lo, hi, iterations, seed):
-    """Differential evolution over a box around ``p0`` (in the scaled coordinates)."""
+def _global_stage(resid, p0, scale, lo, hi, iterations, seed, workers=None):
+    """Differential evolution over a box around ``p0`` (in the scaled coordinates).
+
+    Each generation's trial points are evaluated together (``updating="deferred"``),
+    through ``workers`` (a ``map`` over a thread pool: the compiled models release the
+    interpreter's lock) where given: the same points in the same order either way, so
+    the same result on one core or several."""
     from scipy.optimize import differential_evolution
 
     box_lo = np.where(p0 > 0, p0 / 10.0, np.where(np.isfinite(lo), lo, -10.0 * scale))
@@ -242,7 +247,8 @@ def _global_stage(resid, p0, scale, lo, hi, iterations, seed):
     box_lo, box_hi = np.maximum(box_lo, lo), np.minimum(box_hi, hi)
     res = differential_evolution(lambda q: float(np.sum(resid(q) ** 2)),
                                  list(zip(box_lo / scale, box_hi / scale)), maxiter=iterations,
-                                 popsize=8, tol=1e-6, seed=seed, polish=False)
+                                 popsize=8, tol=1e-6, seed=seed, polish=False,
+                                 updating="deferred", workers=workers or map)
     return res.x
 
 
@@ -400,6 +406,21 @@ def _jacobian_workers():
         yield {"workers": ex.map}
 
 
+@contextmanager
+def _one_blas_thread():
+    """BLAS (numpy's and scipy's OpenBLAS) on one thread for a fit's duration.  The
+    fit's linear algebra is small (a few columns), and an idle BLAS thread spins on a
+    core for a while after each call: on 2 cores it took the second core from the
+    Jacobian's and the global stage's threads (a Spencer fit's differential evolution on
+    8 s of the real record: 10.6 s against 6.8 s with BLAS on one thread, the same
+    points).  It also makes a fit's numbers independent of how many threads BLAS would
+    take."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
 def fit_model(model: str, record, *, train: slice | None = None,
               validate: slice | None = None, start: dict | None = None, substeps: int | None = None,
               starts: int = 3, seed: int = 0, fixed: tuple | None = None,
@@ -507,7 +528,7 @@ def fit_model(model: str, record, *, train: slice | None = None,
     clock = _time.perf_counter()
     qlo, qhi = lo[free] / scale, hi[free] / scale
     sep = _Separable(spec, free, lo, hi)
-    with _jacobian_workers() as workers:
+    with _one_blas_thread(), _jacobian_workers() as workers:
         if not sep.nonlinear.size < free.sum():  # (nothing enters the force linearly)
             best = _multistart(resid, p0[free] / scale, p0[free] == 0, qlo, qhi, starts,
                                global_stage, global_iterations, seed, rng, workers,
@@ -703,7 +724,7 @@ def _multistart(resid, q_start, zero, qlo, qhi, starts, global_stage, global_ite
     seeds = [q_start]
     if global_stage:
         seeds.append(_global_stage(resid, q_start, np.ones_like(q_start), qlo, qhi,
-                                   global_iterations, seed))
+                                   global_iterations, seed, workers.get("workers")))
     n = max(1, starts) + (1 if global_stage else 0)
     rough = max(tol, _ROUGH_TOL) if n > 1 else tol
     best = None
