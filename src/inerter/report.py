@@ -1231,7 +1231,7 @@ def _real_damper_section(out: Path, record, columns: str, progress, seconds: flo
     models = ["bingham", "dahl", "lugre", "bouc-wen", "spencer"]
     if progress:
         progress(f"  real MR damper: fitting {', '.join(models)} to the first "
-                 f"{rec.time[-1] - rec.time[0]:.0f} s of {rec.name} (about 35 s on 2 cores)")
+                 f"{rec.time[-1] - rec.time[0]:.0f} s of {rec.name} (about 20 s on 2 cores)")
     comp = compare_models(models, rec, train_fraction=train_fraction)
     if progress:
         progress("  real MR damper: " + ", ".join(
