@@ -613,7 +613,7 @@ _POLISH_TOL = 1e-6
 #: the ftol and xtol of each start of a multistart but the best, which then goes on to
 #: the search's own tolerance (on the first 8 s of the real record, Spencer's three
 #: starts end within 0.03 % of one another's cost at this tolerance, LuGre's third in a
-#: basin 8 % higher: the ranking holds, at a quarter to a third fewer integrations)
+#: basin 8 % higher: the ranking holds, at about a tenth fewer integrations)
 _ROUGH_TOL = 1e-3
 
 #: the parameters each model's force is linear in, its states given (they do not enter
