@@ -463,8 +463,6 @@ def fit_model(model: str, record, *, train: slice | None = None,
     ever stiffer equations (on the shipped ``mr_damper_spencer.csv`` a LuGre fit took
     464 s without the bound, 36 s with it, to the same NRMSE; on the real record no fit
     reaches the bound)."""
-    from scipy.optimize import least_squares
-
     spec = _spec(model)
     if record.velocity is None:
         raise InerterValueError(f"{record.name}: model {model!r} needs a velocity column.")
@@ -563,9 +561,8 @@ def fit_model(model: str, record, *, train: slice | None = None,
             p_sep = reduced(qn)[1]
             q0 = p0[free] / scale if p_sep is None else p_sep[free] / scale
             # the whole problem from there: the optimum, and its Jacobian for the errors
-            best = least_squares(resid, np.clip(q0, qlo, qhi), bounds=(qlo, qhi), x_scale=1.0,
-                                 diff_step=1e-4, max_nfev=200 * len(spec.params),
-                                 ftol=_POLISH_TOL, xtol=_POLISH_TOL, **workers)
+            best = _solve(resid, np.clip(q0, qlo, qhi), qlo, qhi, _POLISH_TOL,
+                          200 * len(spec.params), workers)
     wall = _time.perf_counter() - clock
     p = full(best.x)
     # standard errors from the Jacobian at the optimum: cov = s^2 (J'J)^-1 (in the
@@ -707,6 +704,17 @@ class _Separable:
         return f0 + A @ theta - F, out
 
 
+def _solve(resid, q0, qlo, qhi, tol, max_nfev, workers):
+    """Every least-squares search of a fit: :func:`scipy.optimize.least_squares` of
+    ``resid`` from ``q0`` within ``[qlo, qhi]`` (scaled coordinates), finite differences
+    of step 1e-4, ftol and xtol ``tol``, the Jacobian's columns through ``workers``
+    (:func:`_jacobian_workers`)."""
+    from scipy.optimize import least_squares
+
+    return least_squares(resid, q0, bounds=(qlo, qhi), x_scale=1.0, diff_step=1e-4,
+                         max_nfev=max_nfev, ftol=tol, xtol=tol, **workers)
+
+
 def _multistart(resid, q_start, zero, qlo, qhi, starts, global_stage, global_iterations,
                 seed, rng, workers, max_nfev, tol=1e-8):
     """``least_squares`` of ``resid`` from ``q_start`` and ``starts - 1`` random
@@ -715,11 +723,8 @@ def _multistart(resid, q_start, zero, qlo, qhi, starts, global_stage, global_ite
     best solution.  With more than one start, each runs to :data:`_ROUGH_TOL` only (to
     the floor of its basin, within a tenth of a per cent), and the best of them goes on
     from there to ``tol``."""
-    from scipy.optimize import least_squares
-
     def solve(q0, t):
-        return least_squares(resid, q0, bounds=(qlo, qhi), x_scale=1.0, diff_step=1e-4,
-                             max_nfev=max_nfev, ftol=t, xtol=t, **workers)
+        return _solve(resid, q0, qlo, qhi, t, max_nfev, workers)
 
     seeds = [q_start]
     if global_stage:

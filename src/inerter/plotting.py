@@ -277,8 +277,9 @@ def liveliest_window(time, force, *, length: float = 1.0, within: tuple | None =
     t, f = t[i0:i1], f[i0:i1]
     if t.size < 2 or t[-1] - t[0] <= length:
         return (float(t[0]), float(t[-1])) if t.size else (0.0, length)
-    c1 = np.concatenate([[0.0], np.cumsum(f - f.mean())])
-    c2 = np.concatenate([[0.0], np.cumsum((f - f.mean()) ** 2)])
+    d = f - f.mean()  # (centred: the running sums keep their digits)
+    c1 = np.concatenate([[0.0], np.cumsum(d)])
+    c2 = np.concatenate([[0.0], np.cumsum(d * d)])
     end = np.searchsorted(t, t + length, side="right")  # (window k: samples k .. end[k]-1)
     ok = end < t.size
     k = np.arange(t.size)[ok]
