@@ -1,4 +1,5 @@
-"""``njit(linked=True)``: an inner kernel gets one of numba's two LLVM module pipelines.
+"""``njit(linked=True)``: an inner kernel is IR its callers link in, compiled only if
+Python calls it, and then with one of numba's two LLVM module pipelines.
 
 The mark is the exact kernel's cold-start lever (issue 21): numba optimises every
 library's module, its callees linked in, twice, so deep call chains were optimised
@@ -92,6 +93,26 @@ def test_only_marked_libraries_skip_the_full_pipeline(monkeypatch):
     assert runs[by_name[caller][0]] == ["cheap", "full"]  # the entry as numba does it
 
 
+@pytest.mark.skipif(not _jit._DEFERRED[0], reason="another numba: no deferred machine code")
+def test_a_marked_kernel_has_no_machine_code_until_python_calls_it(monkeypatch):
+    runs = _pipelines_run(monkeypatch)
+    marked, plain, users, caller = _kernels()
+    x = np.linspace(0.0, 3.0, 17)
+    out = np.empty_like(x)
+    got = caller(x, out)  # compiles the marked kernel as IR inside its caller
+    lib = next(iter(marked.overloads.values())).library
+    assert lib._inerter_ir and not getattr(lib, "_inerter_built", False)
+    assert lib.name not in runs  # no module pipeline of its own
+    # the caller's library holds the marked kernel's code, compiled with the caller's
+    assert runs[next(iter(caller.overloads.values())).library.name] == ["cheap", "full"]
+    first = out.tobytes()
+    # Python calls it: now it gets its machine code (the cheap pipeline), same bits
+    again = np.empty_like(x)
+    assert 2.0 * marked(x, again) == got and again.tobytes() == first
+    assert lib._inerter_built and runs[lib.name] == ["cheap"]
+    assert marked(x, again) == got / 2.0  # (later calls: numba's own entry point)
+
+
 def test_a_marked_kernel_computes_the_same_bits():
     marked, plain, users, caller = _kernels()
     x = np.random.default_rng(3).normal(size=1001)
@@ -115,16 +136,26 @@ def test_a_marked_kernel_is_cached_and_loaded(tmp_path):
         @njit
         def outer(x):
             return inner(x) - 1.0
+
+        @njit
+        def later(x):
+            return inner(x) + 1.0
     """))
-    code = ("import marked_mod as m; print(m.outer(3.0), m.inner(2.0), "
-            "len(m.outer.stats.cache_hits), len(m.inner.stats.cache_hits))")
+    # the first process compiles outer (and inner inside it, not called from Python);
+    # the second loads both, and a new caller links the cached inner; the third loads all
+    first = ("import marked_mod as m; print(m.outer(3.0), "
+             "len(m.outer.stats.cache_hits), len(m.inner.stats.cache_hits))")
+    then = ("import marked_mod as m; print(m.outer(3.0), m.later(3.0), m.inner(2.0), "
+            "len(m.outer.stats.cache_hits), len(m.later.stats.cache_hits), "
+            "len(m.inner.stats.cache_hits))")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"),
                PYTHONPATH=os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
     runs = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                           text=True, check=True).stdout.split() for _ in range(2)]
-    assert runs[0][:2] == runs[1][:2] == ["9.0", "5.0"]
-    assert runs[0][2:] == ["0", "0"]  # compiled, then
-    assert runs[1][2:] == ["1", "1"]  # loaded from the cache
+                           text=True, check=True).stdout.split()
+            for code in (first, then, then)]
+    assert runs[0] == ["9.0", "0", "0"]  # compiled
+    assert runs[1] == ["9.0", "11.0", "5.0", "1", "0", "1"]  # later: compiled on inner's IR
+    assert runs[2] == ["9.0", "11.0", "5.0", "1", "1", "1"]  # all from the cache
 
 
 @pytest.mark.skipif(_jit._Compilers is None, reason="another numba: the mark is off")

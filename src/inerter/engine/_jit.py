@@ -24,8 +24,9 @@ if JIT_ENABLED:
         """``numba.njit`` with ``cache=True`` and ``fastmath`` off (events need IEEE).
 
         ``linked=True`` marks a function that only other kernels call (never Python
-        in a hot path): its library gets one of numba's two module pipelines, not both
-        (:func:`_optimise_once`).  ``linked="body"`` marks a ``parallel=True`` kernel
+        in a hot path): its library is LLVM IR that its callers link in, compiled to
+        machine code only if Python calls it (:func:`_defer_machine_code`), and then
+        with one of numba's two module pipelines, not both (:func:`_optimise_once`).  ``linked="body"`` marks a ``parallel=True`` kernel
         whose loop body (and numba's wrapper around it) is treated so, the kernel
         itself compiled as numba does."""
         kwargs.setdefault("cache", True)
@@ -48,18 +49,18 @@ if JIT_ENABLED:
         linked into the kernel: two more levels); everything else, every numba
         function of a user's own included, is compiled exactly as numba does.
 
-        Which copy of a callee runs depends on the process.  The process that compiles
-        a chain calls each callee LLVM did not inline in the callee's own library (MCJIT
-        resolves the copies a caller links in to the definition loaded first), so there
-        a marked callee runs its cheaply optimised code; a process that loads the chain
-        from numba's cache runs the copies embedded in the entry's own object code, which
-        went through the entry's full pipeline.  Every later run is a cached one, so the
-        mark costs nothing there: ``benchmarks/ab_results.py`` in a warm process, against
-        the build with ``_run`` and ``_block`` unmarked, times the single exact rig run at 0.74 of the time, the lanes'
-        batch 0.95, a sweep chunk 1.01, a passive quarter car 0.94 and a skyhook ride
-        0.97; in the compiling process the lanes' batch is 1.5x slower (no SLP
-        vectoriser in ``_block``), which a first run pays once.  The mark goes on every
-        inner kernel; the kernels Python calls are left as numba compiles them.  With
+        A marked library is then not optimised or compiled to machine code at all
+        until Python itself calls its function (:func:`_defer_machine_code`): its
+        callers link its IR in, and the entry's own pipelines and machine code are
+        what runs, in every process.  Before that deferral the compiling process called
+        each callee LLVM did not inline in the callee's own library (MCJIT resolves the
+        copies a caller links in to the definition loaded first), and a process that
+        loads the chain from numba's cache ran the copies embedded in the entry's own
+        object code.  ``benchmarks/ab_results.py`` in a warm process, against the build
+        with ``_run`` and ``_block`` unmarked, timed the single exact rig run at 0.74 of
+        the time, the lanes' batch 0.95, a sweep chunk 1.01, a passive quarter car 0.94
+        and a skyhook ride 0.97.  The mark goes on every inner kernel; the kernels
+        Python calls are left as numba compiles them.  With
         ``fastmath`` off LLVM keeps IEEE semantics, so the results are the same bits
         (``ab_results`` compares every array).  Where numba's internals differ from these
         (another version), nothing is changed.
@@ -109,6 +110,7 @@ if JIT_ENABLED:
                         state.func_id.func_qualname)
                     state.library.enable_object_caching()
                 state.library._inerter_linked = True
+                state.library._inerter_ir = _DEFERRED[0]
                 return False
 
         @compiler_machinery.register_pass(mutates_CFG=True, analysis_only=False)
@@ -146,7 +148,147 @@ if JIT_ENABLED:
 
         return compiler_for(mark_library), compiler_for(mark_loop_body)
 
+    #: whether a marked library's machine code waits for a call from Python
+    #: (:func:`_defer_machine_code`): set once that is installed
+    _DEFERRED = [False]
     _Compilers = _optimise_once()
+
+    def _defer_machine_code():
+        """A function marked ``linked=True`` is compiled to LLVM IR only: no module
+        pipeline and no machine code of its own until Python calls it.
+
+        Such a function runs only inside its callers, and each caller links its IR in
+        and optimises and compiles the whole again, so the callee's own module pipeline
+        and machine code (its callees' copies included, at every level of a call chain)
+        were work that nothing ran: in the exact kernel's chain about two fifths of
+        LLVM's time.  Here a marked library's ``finalize`` links its callees' IR in and
+        stops.  It is cached as that IR (a kind of entry of its own), which is all a
+        later caller needs.  Its entry point is a stand-in that, when Python itself
+        calls the function (tests and benchmarks call inner kernels directly), runs the
+        cheap pipeline, generates the machine code and hands over to numba's own entry
+        point, which then serves every later call.  A caller's own machine code is what
+        runs, in the compiling process too (where it used to call its callees' own
+        copies).  Where numba's internals differ from these, nothing is changed.
+        """
+        import llvmlite.binding as ll
+        from numba.core import codegen, cpu, dispatcher
+
+        base, jit = codegen.CPUCodeLibrary, codegen.JITCodeLibrary
+        gen = getattr(codegen, "JITCPUCodegen", None)
+        parts = [(base, "finalize"), (base, "_unserialize"), (base, "_finalize_dynamic_globals"),
+                 (base, "_get_module_for_linking"), (jit, "serialize_using_object_code"),
+                 (cpu.CPUContext, "get_executable"), (dispatcher.Dispatcher, "add_overload"),
+                 (gen, "set_env")]
+        if gen is None or not all(hasattr(c, n) for c, n in parts):
+            return  # pragma: no cover - another numba
+        if getattr(base, "_inerter_deferred", None) is not None:
+            _DEFERRED[0] = True
+            return  # (already done: a reload of this module)
+        finalize, unserialize = base.finalize, base._unserialize.__func__
+        serialize, executable = jit.serialize_using_object_code, cpu.CPUContext.get_executable
+        add_overload, set_env = dispatcher.Dispatcher.add_overload, gen.set_env
+        lock = getattr(codegen, "require_global_compiler_lock", lambda: None)
+
+        def waiting(library):
+            return getattr(library, "_inerter_ir", False) and not getattr(
+                library, "_inerter_built", False)
+
+        def ir_finalize(self):
+            if not waiting(self):
+                return finalize(self)
+            lock()
+            self._raise_if_finalized()
+            seen = set()
+            for library in self._linking_libraries:  # (as numba's finalize links them)
+                if library not in seen:
+                    self._reload_init.update(library._reload_init)
+                    seen.add(library)
+                    self._final_module.link_in(library._get_module_for_linking(),
+                                               preserve=True)
+            self._final_module.verify()
+            self._finalize_dynamic_globals()
+            self._finalized = True
+
+        def build(library):
+            """The machine code of a waiting library (Python calls its function)."""
+            if not waiting(library):
+                return
+            library._get_module_for_linking()  # (its callers' copy, before optimising)
+            library._inerter_built = True
+            library._optimize_final_module()  # (the cheap pipeline: it is marked)
+            library._final_module.verify()
+            library._finalize_final_module()
+
+        def ir_serialize(self):
+            if not getattr(self, "_inerter_ir", False):
+                return serialize(self)
+            self._ensure_finalized()
+            return (self.name, "inerter-ir", self._final_module.as_bitcode())
+
+        def ir_unserialize(cls, codegen_, state):
+            name, kind, data = state
+            if kind != "inerter-ir":
+                return unserialize(cls, codegen_, state)
+            self = codegen_.create_library(name)
+            # its IR (callers link in a copy, _get_module_for_linking; a call from
+            # Python compiles it: build)
+            self._final_module = ll.parse_bitcode(data)
+            self._inerter_linked = self._inerter_ir = True
+            self._finalize_dynamic_globals()
+            self._finalized = True
+            return self
+
+        class Waiting:
+            """The entry point of a waiting library's function: builds it at the first
+            call from Python, then calls numba's entry point (and puts that into the
+            dispatcher's table for every later call)."""
+
+            def __init__(self, context, library, fndesc, env):
+                self._args = (context, library, fndesc, env)
+                self._entry = None
+                self._dispatcher = self._sig = None
+
+            def __call__(self, *args, **kwargs):
+                if self._entry is None:
+                    context, library, fndesc, env = self._args
+                    build(library)
+                    self._entry = executable(context, library, fndesc, env)
+                    if self._dispatcher is not None:
+                        self._dispatcher._insert(self._sig, self._entry, False)
+                return self._entry(*args, **kwargs)
+
+        def ir_executable(self, library, fndesc, env):
+            if not waiting(library):
+                return executable(self, library, fndesc, env)
+            library._ensure_finalized()
+            return Waiting(self, library, fndesc, env)
+
+        def ir_add_overload(self, cres):
+            entry = cres.entry_point
+            if not isinstance(entry, Waiting):
+                return add_overload(self, cres)
+            # not in the table numba's C dispatcher looks up: a call from Python goes
+            # through compile(), which returns this stand-in
+            entry._dispatcher, entry._sig = self, [a._code for a in cres.signature.args]
+            self.overloads[tuple(cres.signature.args)] = cres
+
+        def ir_set_env(self, env_name, env):
+            if not self._engine.is_symbol_defined(env_name):
+                return  # a waiting library's environment: set when it is built
+            return set_env(self, env_name, env)
+
+        base._inerter_deferred = (finalize, unserialize, serialize, executable,
+                                  add_overload, set_env)
+        base.finalize = ir_finalize
+        base._unserialize = classmethod(ir_unserialize)
+        jit.serialize_using_object_code = ir_serialize
+        cpu.CPUContext.get_executable = ir_executable
+        dispatcher.Dispatcher.add_overload = ir_add_overload
+        gen.set_env = ir_set_env
+        _DEFERRED[0] = True
+
+    if _Compilers is not None:
+        _defer_machine_code()
 
     def _serialise_cache_files():
         """Make numba's on-disk cache safe for several processes compiling at once.
