@@ -26,9 +26,10 @@ if JIT_ENABLED:
         ``linked=True`` marks a function that only other kernels call (never Python
         in a hot path): its library is LLVM IR that its callers link in, compiled to
         machine code only if Python calls it (:func:`_defer_machine_code`), and then
-        with one of numba's two module pipelines, not both (:func:`_optimise_once`).  ``linked="body"`` marks a ``parallel=True`` kernel
-        whose loop body (and numba's wrapper around it) is treated so, the kernel
-        itself compiled as numba does."""
+        with one of numba's two module pipelines, not both (:func:`_optimise_once`).
+        ``linked="body"`` marks a ``parallel=True`` kernel whose loop body (and numba's
+        wrapper around it) gets that one pipeline (their machine code is made as numba
+        makes it), the kernel itself compiled as numba does."""
         kwargs.setdefault("cache", True)
         if linked and _Compilers is not None:
             kwargs.setdefault("pipeline_class", _Compilers[linked == "body"])
@@ -42,11 +43,12 @@ if JIT_ENABLED:
         SLP vectoriser: the inlining that reference-count pruning needs), then in full
         (with it), then machine code.  So a kernel ``k`` levels down a call chain is
         optimised ``2k`` times, and the exact kernel's chain (``run_exact`` ->
-        ``segment_body`` -> ``_run`` -> ``interval`` -> ``resolve`` -> ``slot`` -> ...) spent most of its
-        first compile there.  A function compiled with ``njit(linked=True)`` gets the
-        first pipeline only, and so do the loop body and its wrapper of a
-        ``parallel=True`` kernel marked ``linked="body"`` (each a library of its own,
-        linked into the kernel: two more levels); everything else, every numba
+        ``segment_body`` -> ``_run`` -> ``interval`` -> ``resolve`` -> ``slot`` -> ...)
+        spent most of its first compile there.  A function compiled with
+        ``njit(linked=True)`` gets the first pipeline only, and so do the loop body and
+        its wrapper of a ``parallel=True`` kernel marked ``linked="body"`` (each a
+        library of its own, linked into the kernel: two more levels); everything else,
+        every numba
         function of a user's own included, is compiled exactly as numba does.
 
         A marked library is then not optimised or compiled to machine code at all
