@@ -48,8 +48,8 @@ if JIT_ENABLED:
         ``njit(linked=True)`` gets the first pipeline only, and so do the loop body and
         its wrapper of a ``parallel=True`` kernel marked ``linked="body"`` (each a
         library of its own, linked into the kernel: two more levels); everything else,
-        every numba
-        function of a user's own included, is compiled exactly as numba does.
+        every numba function of a user's own included, is compiled exactly as numba
+        does.
 
         A marked library is then not optimised or compiled to machine code at all
         until Python itself calls its function (:func:`_defer_machine_code`): its
