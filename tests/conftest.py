@@ -48,7 +48,7 @@ def pytest_sessionstart(session):
             tr = cfg.pluginmanager.get_plugin("terminalreporter")
             if tr is not None:
                 tr.write_line("compiling the simulation engine once, over two cores, before "
-                              "the tests (about 2.5 minutes on a 2-core machine); later "
+                              "the tests (about 2 minutes on a 2-core machine); later "
                               "runs load it")
         for proc in procs:
             finish_background(proc, timeout=900.0)
