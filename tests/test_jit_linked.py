@@ -113,6 +113,21 @@ def test_a_marked_kernel_has_no_machine_code_until_python_calls_it(monkeypatch):
     assert marked(x, again) == got / 2.0  # (later calls: numba's own entry point)
 
 
+@pytest.mark.skipif(not _jit._DEFERRED[0], reason="another numba: no deferred machine code")
+def test_threads_calling_a_marked_kernel_first_at_once_get_one_build():
+    from concurrent.futures import ThreadPoolExecutor
+
+    marked, plain, *_ = _kernels()
+    x = np.random.default_rng(5).normal(size=257)
+    want = np.empty_like(x)
+    expected = plain(x, want)
+    outs = [np.empty_like(x) for _ in range(6)]
+    with ThreadPoolExecutor(6) as pool:
+        got = list(pool.map(lambda out: marked(x, out), outs))
+    assert got == [expected] * 6 and all(o.tobytes() == want.tobytes() for o in outs)
+    assert next(iter(marked.overloads.values())).library._inerter_built
+
+
 def test_a_marked_kernel_computes_the_same_bits():
     marked, plain, users, caller = _kernels()
     x = np.random.default_rng(3).normal(size=1001)

@@ -174,6 +174,7 @@ if JIT_ENABLED:
         """
         import llvmlite.binding as ll
         from numba.core import codegen, cpu, dispatcher
+        from numba.core.compiler_lock import global_compiler_lock
 
         base, jit = codegen.CPUCodeLibrary, codegen.JITCodeLibrary
         gen = getattr(codegen, "JITCPUCodegen", None)
@@ -252,11 +253,14 @@ if JIT_ENABLED:
 
             def __call__(self, *args, **kwargs):
                 if self._entry is None:
-                    context, library, fndesc, env = self._args
-                    build(library)
-                    self._entry = executable(context, library, fndesc, env)
-                    if self._dispatcher is not None:
-                        self._dispatcher._insert(self._sig, self._entry, False)
+                    with global_compiler_lock:  # (LLVM's state: one thread at a time)
+                        if self._entry is None:
+                            context, library, fndesc, env = self._args
+                            build(library)
+                            entry = executable(context, library, fndesc, env)
+                            if self._dispatcher is not None:
+                                self._dispatcher._insert(self._sig, entry, False)
+                            self._entry = entry
                 return self._entry(*args, **kwargs)
 
         def ir_executable(self, library, fndesc, env):
