@@ -76,7 +76,7 @@ class _Command(click.Command):
             kernels = _kernels_of(self.name, ctx.params)
             if not all(cache_is_warm(k) for k in kernels):
                 what, took = (("the MR-damper models", "a few seconds") if kernels == ("models",)
-                              else ("the simulation engine", "about a minute on a 2-core "
+                              else ("the simulation engine", "under a minute on a 2-core "
                                                              "machine"))
                 click.echo(f"inerter: compiling {what} once ({took}); later runs start at "
                            "once.", err=True)
