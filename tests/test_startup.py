@@ -41,3 +41,33 @@ def test_warm_up_runs_every_kernel():
     warm_up(list(KERNELS))
     with pytest.raises(ValueError, match="unknown kernel 'nope'; the kernels: exact, rk"):
         warm_up(["nope"])
+
+
+def test_compile_progress_counts_the_seconds_of_a_compilation_and_ends_its_line():
+    import io
+    import time
+
+    from inerter.engine import _jit
+    from inerter.engine.warmup import compile_progress
+
+    if not _jit.JIT_ENABLED:
+        pytest.skip("no numba without the JIT")
+    from numba.core import event
+
+    def compiling(seconds):  # (numba's own event, as a dispatcher's compile sends it)
+        with event.trigger_event("numba:compile", data={"dispatcher": None, "args": ()}):
+            time.sleep(seconds)
+
+    stream = io.StringIO()
+    with compile_progress(stream, "compiling", tick=0.2):
+        compiling(0.6)
+        time.sleep(0.4)  # (idle: the line ends)
+        compiling(0.05)  # (shorter than a tick: shows nothing)
+        time.sleep(0.4)
+    text = stream.getvalue()
+    assert text.startswith("\rcompiling ... 0 s") and text.endswith(" s, done\n")
+    assert text.count("\n") == 1 and text.count("\r") >= 2  # one line, updated
+    quiet = io.StringIO()
+    with compile_progress(quiet, "compiling"):  # nothing compiles: nothing shown
+        time.sleep(0.3)
+    assert quiet.getvalue() == ""

@@ -70,8 +70,10 @@ class _Command(click.Command):
             else:
                 inputs[label] = list(value) if isinstance(value, tuple) else value
         check_paths(outputs, inputs, folders=folders, figures=figures)
+        progress = contextlib.nullcontext()
         if self.name in _SIMULATING and sys.stderr.isatty():  # (a person waits: say why)
             from .engine._jit import cache_is_warm
+            from .engine.warmup import compile_progress
 
             kernels = _kernels_of(self.name, ctx.params)
             if not all(cache_is_warm(k) for k in kernels):
@@ -80,10 +82,11 @@ class _Command(click.Command):
                                                              "machine"))
                 click.echo(f"inerter: compiling {what} once ({took}); later runs start at "
                            "once.", err=True)
+                progress = compile_progress(sys.stderr, "inerter: compiling")
         # a result written to standard output keeps it clean: the status line goes to stderr
         to_stdout = any(str(v) == "-" for v in outputs.values())
         quiet = contextlib.redirect_stdout(sys.stderr) if to_stdout else contextlib.nullcontext()
-        with output_transaction(), quiet:
+        with output_transaction(), quiet, progress:
             return super().invoke(ctx)
 
 

@@ -8,9 +8,11 @@ from it when it gets there.
 """
 from __future__ import annotations
 
+import contextlib
+
 from ._jit import JIT_ENABLED, cache_is_warm
 
-__all__ = ["compile_in_background", "finish_background", "warm_up"]
+__all__ = ["compile_in_background", "compile_progress", "finish_background", "warm_up"]
 
 
 def warm_up(kernels=("rk",)) -> None:
@@ -94,3 +96,74 @@ def finish_background(proc, timeout: float = 120.0) -> None:
     except subprocess.TimeoutExpired:  # pragma: no cover
         proc.kill()
         proc.wait()
+
+
+@contextlib.contextmanager
+def compile_progress(stream, text: str, *, tick: float = 1.0):
+    """While numba compiles inside the block, keep the line ``text ... N s`` on ``stream``
+    (a terminal) up to date, ``N`` the seconds since the block's first compilation began;
+    the line ends (``, done`` and a newline) once no compilation has run for a fifth of a
+    second.  A
+    compilation shorter than ``tick`` seconds shows nothing.  Without the JIT: nothing.
+
+    ``with compile_progress(sys.stderr, "compiling the engine once"): simulate(...)``
+    """
+    if not JIT_ENABLED:
+        yield
+        return
+    import threading
+    import time
+
+    from numba.core import event
+
+    state = {"depth": 0, "first": None, "began": None, "idle": 0, "shown": False}
+    lock = threading.Lock()
+    done = threading.Event()
+
+    def show(end=""):
+        stream.write(f"\r{text} ... {time.perf_counter() - state['first']:.0f} s{end}")
+        stream.flush()
+
+    class Listener(event.Listener):
+        def on_start(self, ev):
+            with lock:
+                if state["depth"] == 0 and state["began"] is None:
+                    state["began"] = time.perf_counter()
+                    state["first"] = state["first"] or state["began"]
+                state["depth"] += 1
+
+        def on_end(self, ev):
+            with lock:
+                state["depth"] -= 1
+
+    def ticker():
+        last = 0.0
+        while not done.wait(0.1):
+            with lock:
+                if state["began"] is None:
+                    continue
+                now = time.perf_counter()
+                if state["depth"] > 0:
+                    state["idle"] = 0
+                    if now - state["began"] >= tick and now - last >= tick:
+                        show()
+                        state["shown"], last = True, now
+                    continue
+                state["idle"] += 1
+                if state["idle"] >= 2:  # (idle for two polls: this compilation is over)
+                    if state["shown"]:
+                        show(", done\n")
+                    state.update(began=None, idle=0, shown=False)
+
+    listener = Listener()
+    event.register("numba:compile", listener)
+    thread = threading.Thread(target=ticker, name="inerter-compile-progress", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join()
+        event.unregister("numba:compile", listener)
+        if state["shown"]:
+            show(", done\n")
