@@ -83,11 +83,15 @@ def test_dop853_and_lsoda_agree(default_runs):
 
 
 @pytest.mark.slow
-def test_radau_agrees(default_runs):
-    # Radau needs ~20x the work of DOP853 at rtol=1e-10 (low-order error estimate)
-    r = sr.solve_rig_scipy(**RIG, bound=1310.0, t_end=T_END, t_eval=T_LAST, method="Radau")
-    ref = default_runs["DOP853"]["force"]
-    assert np.max(np.abs(r["force"] - ref)) < 1e-6 * np.max(np.abs(ref))
+def test_radau_agrees():
+    # Radau needs ~20x the work of DOP853 at rtol=1e-10 (low-order error estimate), so
+    # over three cycles (each with its stick-slip events), not ten: the third against DOP853
+    t_end = 3.0
+    t = np.linspace(t_end - 1.0, t_end, 4001)
+    r = sr.solve_rig_scipy(**RIG, bound=1310.0, t_end=t_end, t_eval=t, method="Radau")
+    ref = sr.solve_rig_scipy(**RIG, bound=1310.0, t_end=t_end, t_eval=t, method="DOP853")
+    assert r["n_events"] > 6 and r["n_events"] == ref["n_events"]
+    assert np.max(np.abs(r["force"] - ref["force"])) < 1e-6 * np.max(np.abs(ref["force"]))
 
 
 @pytest.mark.parametrize("method", ["DOP853", "LSODA"])
