@@ -110,7 +110,7 @@ def assign(code, Z, nZ, modes, S):
     2 slip -) into ``modes``; the sticking candidates, in order, into ``S``.  Returns
     their number."""
     c = code
-    nS = 0
+    nS = nZ - nZ  # (0 as a variable: see _exact.slots.mode_rows)
     for a in range(nZ):
         dgt = c % 3
         c //= 3

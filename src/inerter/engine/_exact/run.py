@@ -60,7 +60,7 @@ def resolve(l, z, modes, ws):
     Z = ZS[:ng]
     S = ZS[ng:]
     wz = ws.scratch[0, S_W]
-    nZ = 0
+    nZ = ng - ng  # (0 as a variable: see slots.mode_rows)
     for e in range(ng):
         w = dot(WR[e], z, na)
         m = settle(w, modes[e], z[iF + e])

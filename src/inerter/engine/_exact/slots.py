@@ -75,7 +75,8 @@ def mode_rows(modes, mats, lay, XP, VP, AP, FS, ACC, PHR):
             for c in range(na):
                 R[i, c] += mats[I_FSF, i, q] * FS[q, c]
     S = np.empty(ng, dtype=np.int64)
-    nS = 0
+    nS = ng - ng  # (0 as a variable: with a literal 0 numba also compiled small_inverse
+    # for Literal[int](0) while it typed the loop below; one specialisation instead)
     for e in range(ng):
         for c in range(na):
             PHR[e, c] = 0.0

@@ -93,7 +93,7 @@ def resolve_modes(t, P, IX, IW, W, MT, SR, ZS, QS, KK, YB, TB, IU, counters):
             IW[IW_HAVE] = 0
     Z = np.empty(nfr, dtype=np.int64)
     wz = np.empty(nfr)
-    nZ = 0
+    nZ = nfr - nfr  # (0 as a variable: see _exact.slots.mode_rows)
     for e in range(nfr):
         w = 0.0
         for i in range(nf):
