@@ -128,6 +128,56 @@ def test_threads_calling_a_marked_kernel_first_at_once_get_one_build():
     assert next(iter(marked.overloads.values())).library._inerter_built
 
 
+@pytest.mark.skipif(not _jit._DEFERRED[0], reason="another numba: no deferred machine code")
+def test_a_first_build_that_fails_is_tried_again_not_called_through_null(monkeypatch):
+    from numba.core import codegen
+
+    @_jit.njit(linked=True, cache=False)
+    def inner(x):
+        return x + 1.0
+
+    @_jit.njit(cache=False)
+    def outer(x):
+        return inner(x) * 2.0
+
+    assert outer(1.0) == 4.0
+    optimise = codegen.CPUCodeLibrary._optimize_final_module
+
+    def interrupted(self):
+        raise KeyboardInterrupt("during the build")
+
+    monkeypatch.setattr(codegen.CPUCodeLibrary, "_optimize_final_module", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        inner(1.0)
+    monkeypatch.setattr(codegen.CPUCodeLibrary, "_optimize_final_module", optimise)
+    assert inner(1.0) == 2.0  # (built now; it used to call a null pointer)
+
+
+def test_marked_kernels_calling_each_other_recursively():
+    @_jit.njit(linked=True, cache=False)
+    def even(n):
+        if n == 0:
+            return True
+        return odd(n - 1)
+
+    @_jit.njit(linked=True, cache=False)
+    def odd(n):
+        if n == 0:
+            return False
+        return even(n - 1)
+
+    @_jit.njit(cache=False)
+    def outer(n):
+        return even(n)
+
+    assert (outer(10), outer(7), even(4), odd(4)) == (True, False, True, False)
+
+
+def test_a_marked_kernel_with_an_explicit_signature_is_callable_from_python():
+    f = _jit.njit("float64(float64)", linked=True, cache=False)(lambda x: 3.0 * x)
+    assert f(2.0) == 6.0
+
+
 def test_a_marked_kernel_computes_the_same_bits():
     marked, plain, users, caller = _kernels()
     x = np.random.default_rng(3).normal(size=1001)

@@ -27,10 +27,16 @@ if JIT_ENABLED:
         in a hot path): its library is LLVM IR that its callers link in, compiled to
         machine code only if Python calls it (:func:`_defer_machine_code`), and then
         with one of numba's two module pipelines, not both (:func:`_optimise_once`).
+        Such a kernel should not ``print``, enter object mode or raise an exception
+        built from runtime values: those read the function's numba environment, which
+        is set only for the code Python calls (numba reports "missing Environment").
         ``linked="body"`` marks a ``parallel=True`` kernel whose loop body (and numba's
         wrapper around it) gets that one pipeline (their machine code is made as numba
         makes it), the kernel itself compiled as numba does."""
         kwargs.setdefault("cache", True)
+        if linked is True and args and not callable(args[0]):
+            linked = False  # (explicit signatures: numba then refuses to compile more, and
+            # a deferred entry is reached only through compile -- so compiled as usual)
         if linked and _Compilers is not None:
             kwargs.setdefault("pipeline_class", _Compilers[linked == "body"])
         return _numba.njit(*args, **kwargs)
@@ -196,7 +202,18 @@ if JIT_ENABLED:
             return getattr(library, "_inerter_ir", False) and not getattr(
                 library, "_inerter_built", False)
 
+        unresolved = set()  # functions called before their own compile ended (recursion)
+        prefix = ".numba.unresolved$"
+
         def ir_finalize(self):
+            module = self._final_module
+            unresolved.update(gv.name[len(prefix):] for gv in module.global_variables
+                              if gv.name.startswith(prefix))
+            if waiting(self) and unresolved and any(
+                    fn.name in unresolved for fn in module.functions if not fn.is_declaration):
+                # a recursive call's target: numba's runtime linker finds it among the
+                # engine's modules when first called, so it is compiled as numba does
+                self._inerter_ir = False
             if not waiting(self):
                 return finalize(self)
             lock()
@@ -217,10 +234,10 @@ if JIT_ENABLED:
             if not waiting(library):
                 return
             library._get_module_for_linking()  # (its callers' copy, before optimising)
-            library._inerter_built = True
             library._optimize_final_module()  # (the cheap pipeline: it is marked)
             library._final_module.verify()
             library._finalize_final_module()
+            library._inerter_built = True  # (only now: a build that raised is tried again)
 
         def ir_serialize(self):
             if not getattr(self, "_inerter_ir", False):
@@ -257,6 +274,9 @@ if JIT_ENABLED:
                         if self._entry is None:
                             context, library, fndesc, env = self._args
                             build(library)
+                            if not library.get_pointer_to_function(
+                                    fndesc.llvm_cpython_wrapper_name):  # (never a null call)
+                                raise RuntimeError(f"{fndesc.qualname}: no machine code")
                             entry = executable(context, library, fndesc, env)
                             if self._dispatcher is not None:
                                 self._dispatcher._insert(self._sig, entry, False)
@@ -264,9 +284,9 @@ if JIT_ENABLED:
                 return self._entry(*args, **kwargs)
 
         def ir_executable(self, library, fndesc, env):
+            library._ensure_finalized()  # (may decide it is not waiting: ir_finalize)
             if not waiting(library):
                 return executable(self, library, fndesc, env)
-            library._ensure_finalized()
             return Waiting(self, library, fndesc, env)
 
         def ir_add_overload(self, cres):
