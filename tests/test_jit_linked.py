@@ -132,15 +132,10 @@ def test_threads_calling_a_marked_kernel_first_at_once_get_one_build():
 def test_a_first_build_that_fails_is_tried_again_not_called_through_null(monkeypatch):
     from numba.core import codegen
 
-    @_jit.njit(linked=True, cache=False)
-    def inner(x):
-        return x + 1.0
-
-    @_jit.njit(cache=False)
-    def outer(x):
-        return inner(x) * 2.0
-
-    assert outer(1.0) == 4.0
+    marked, plain, users, caller = _kernels()
+    x = np.linspace(0.0, 3.0, 17)
+    out = np.empty_like(x)
+    got = caller(x, out)  # (the marked kernel: IR inside its caller, no build yet)
     optimise = codegen.CPUCodeLibrary._optimize_final_module
 
     def interrupted(self):
@@ -148,9 +143,11 @@ def test_a_first_build_that_fails_is_tried_again_not_called_through_null(monkeyp
 
     monkeypatch.setattr(codegen.CPUCodeLibrary, "_optimize_final_module", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        inner(1.0)
+        marked(x, np.empty_like(x))
     monkeypatch.setattr(codegen.CPUCodeLibrary, "_optimize_final_module", optimise)
-    assert inner(1.0) == 2.0  # (built now; it used to call a null pointer)
+    again = np.empty_like(x)
+    # (built now; it used to call a null pointer)
+    assert marked(x, again) == got / 2.0 and again.tobytes() == out.tobytes()
 
 
 def test_marked_kernels_calling_each_other_recursively():

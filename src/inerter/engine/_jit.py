@@ -68,9 +68,9 @@ if JIT_ENABLED:
         with ``_run`` and ``_block`` unmarked, timed the single exact rig run at 0.74 of
         the time, the lanes' batch 0.95, a sweep chunk 1.01, a passive quarter car 0.94
         and a skyhook ride 0.97.  The mark goes on every inner kernel; the kernels
-        Python calls are left as numba compiles them.  With
-        ``fastmath`` off LLVM keeps IEEE semantics, so the results are the same bits
-        (``ab_results`` compares every array).  Where numba's internals differ from these
+        Python calls are left as numba compiles them.  With ``fastmath`` off LLVM keeps
+        IEEE semantics, so the results are the same bits (``ab_results`` compares every
+        array).  Where numba's internals differ from these
         (another version), nothing is changed.
         """
         from numba.core import codegen, compiler, compiler_machinery, typed_passes

@@ -103,8 +103,8 @@ def compile_progress(stream, text: str, *, tick: float = 1.0):
     """While numba compiles inside the block, keep the line ``text ... N s`` on ``stream``
     (a terminal) up to date, ``N`` the seconds since the block's first compilation began;
     the line ends (``, done`` and a newline) once no compilation has run for a fifth of a
-    second.  A
-    compilation shorter than ``tick`` seconds shows nothing.  Without the JIT: nothing.
+    second.  A compilation shorter than ``tick`` seconds shows nothing.  Without the JIT:
+    nothing.
 
     ``with compile_progress(sys.stderr, "compiling the engine once"): simulate(...)``
     """
