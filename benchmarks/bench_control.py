@@ -7,9 +7,13 @@ events, restarted at every 1-ms sample with the held force).
     python benchmarks/bench_control.py              # 60-s rides (about 2 minutes)
     python benchmarks/bench_control.py --duration 10
 
-Each ride is timed on its second call (the first compiles, or loads the cache: its time
-is printed too, and a fresh process with an empty numba cache gives the first-call
-compile time of the controlled driver).  solve_ivp runs 5 s of the ride and its time is
+Each ride is timed after a first call (which compiles, or loads the cache: its time is
+printed too, and a fresh process with an empty numba cache gives the first-call compile
+time of the controlled driver).  Each compiled law is timed ``--repeats`` times in turn
+with the passive car, and the least time of each is quoted, with the ratio of the
+compiled loops alone (``SimulationResult.wall_time``: the run without its Python set-up
+and results); a ratio of single calls moved by 1.5x between sittings on this shared
+machine.  The Python paths run once.  solve_ivp runs 5 s of the ride and its time is
 scaled to the duration (it is linear in it); every other figure is a whole run.  Both
 paths of a law give the same run bit for bit (``tests/test_compiled_laws.py``); the
 solve_ivp error is its final body displacement against the engine's.  Quote the ratios.
@@ -38,6 +42,18 @@ def _time(fn):
     return time.perf_counter() - t, out
 
 
+def _best_pair(fa, fb, repeats: int):
+    """The least time of ``fa`` and of ``fb`` over ``repeats`` calls of each, taken in
+    turn (a slow spell of a shared machine then falls on both), and the outputs of those
+    fastest calls."""
+    best = [(float("inf"), None), (float("inf"), None)]
+    for _ in range(repeats):
+        for k, f in enumerate((fa, fb)):
+            best[k] = min(best[k], _time(f), key=lambda p: p[0])
+    (ta, a), (tb, b) = best
+    return ta, a, tb, b
+
+
 def first_call_compile() -> float:
     """A fresh process, empty numba cache: the controlled ride's first call [s]."""
     with tempfile.TemporaryDirectory() as cache:
@@ -50,6 +66,9 @@ def first_call_compile() -> float:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=60.0, help="ride length [s]")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="calls of each compiled law and of the passive car, in turn; the "
+                         "least time of each is quoted")
     ap.add_argument("--no-compile", action="store_true",
                     help="skip the fresh-process compile measurement")
     args = ap.parse_args(argv)
@@ -88,12 +107,19 @@ def main(argv=None):
                  f"{t_sd / t_pd:.2f}x its passive; exact {t_sd / t_sx:.1f}x faster"))
     for law in ("skyhook", "skyhook-onoff", "groundhook", "hybrid", "clipped-optimal"):
         run(law)
-        t_c, rc = _time(lambda: run(law))
-        t_p, rp = _time(lambda: run(law, "python"))
+        # each law against the passive car timed in turn with it, best of `repeats`: the
+        # ratio of one pair of single calls moved by 1.5x between sittings
+        t_pp, rpp, t_c, rc = _best_pair(lambda: run("passive"), lambda law=law: run(law),
+                                        args.repeats)
+        t_passive = min(t_passive, t_pp)
+        t_p, rp = _time(lambda law=law: run(law, "python"))
         same = np.array_equal(rc.result.x, rp.result.x)
-        rows.append((f"{law}, compiled", t_c, f"{t_c / t_passive:.2f}x passive"))
+        rows.append((f"{law}, compiled", t_c,
+                     f"{t_c / t_pp:.2f}x the passive run timed with it; its compiled loop "
+                     f"{rc.result.wall_time / rpp.result.wall_time:.2f}x the passive loop"))
         rows.append((f"{law}, Python per sample", t_p,
                      f"compiled {t_p / t_c:.0f}x faster; same run: {same}"))
+    rows[0] = ("passive (no controller)", t_passive, "the least of every passive call")
     short = 5.0
     n = int(round(short / 1e-3))
     t_s, y = _time(lambda: _scipy_quarter_car(car, sig.time[:n + 1], sig.values[:n + 1],
