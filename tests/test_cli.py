@@ -116,6 +116,29 @@ def test_start_up_imports_no_heavy_scipy_parts():
     assert p.stdout.strip() == "[]"
 
 
+def test_a_command_that_draws_nothing_does_not_import_matplotlib_and_one_that_draws_uses_agg(
+        tmp_path):
+    """The console script names the Agg backend instead of importing matplotlib to set it
+    (0.14 s of every command's start): ``inerter design`` never imports it, and a plot is
+    drawn off screen even where the user's MPLBACKEND names a GUI toolkit."""
+    code = ("import atexit, sys; from inerter.cli import main; "
+            "atexit.register(lambda: print('MPL', 'matplotlib' in sys.modules, "
+            "sys.modules['matplotlib'].get_backend() if 'matplotlib' in sys.modules else '')); "
+            "sys.argv = ['inerter'] + sys.argv[1:]; main()")
+    env = dict(ENV, MPLBACKEND="tkagg")
+    p = subprocess.run([sys.executable, "-c", code, "design"], capture_output=True, text=True,
+                       env=env, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().splitlines()[-1] == "MPL False"
+    png = tmp_path / "rig.png"
+    p = subprocess.run([sys.executable, "-c", code, "rig", "--duration", "1", "--output",
+                        str(tmp_path / "rig.csv"), "--plot",
+                        str(png)], capture_output=True, text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().splitlines()[-1].lower() == "mpl true agg"
+    assert png.stat().st_size > 10_000
+
+
 def test_random_design_does_not_import_scipy_stats():
     """The default design needs numpy only; ``scipy.stats`` (for the Latin hypercube and
     Sobol designs) took 1.5 s to import, paid by every sweep and by every Dask worker."""

@@ -1284,9 +1284,16 @@ def samples(names, output):
 
 
 def main():  # console-script entry point
-    import matplotlib
+    # files only: no window, no GUI toolkit.  The backend is named for matplotlib to read
+    # when a command imports it, not set by importing it here: that import is 0.14 s of
+    # every command's start, and most commands draw nothing
+    if "matplotlib" not in sys.modules:
+        import os
 
-    if "matplotlib.pyplot" not in sys.modules:  # (files only: no window, no GUI toolkit)
+        os.environ["MPLBACKEND"] = "Agg"
+    elif "matplotlib.pyplot" not in sys.modules:
+        import matplotlib
+
         matplotlib.use("Agg")
     cli.main()
 
