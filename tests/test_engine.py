@@ -281,6 +281,37 @@ def test_a_recorded_source_finds_its_interval_as_a_bisection_would():
             assert _interval(table, 2, n, tt, rate) == want, (tt, n)
 
 
+def test_a_recorded_signals_pieces_are_scipys_not_a_knot_spline_without_its_import():
+    """`Recorded.coefficients` is scipy's `CubicSpline(..., "not-a-knot")` construction
+    step for step (bitwise on scipy 1.17; to round-off whatever its version), on uniform,
+    random and tiny grids and scales; and a ride (a road as a recorded signal), built,
+    run and measured, never imports `scipy.interpolate` (0.35 s of a command's start)."""
+    import subprocess
+    import sys
+
+    from scipy.interpolate import CubicSpline
+
+    from inerter.excitation import Recorded
+
+    rng = np.random.default_rng(5)
+    grids = [np.arange(4) * 0.5, np.arange(0.0, 60.0005, 1e-3),
+             np.sort(rng.uniform(-3.0, 9.0, 500)), np.cumsum(rng.uniform(1e-6, 1.0, 40))]
+    for tb in grids:
+        for scale in (1e-7, 1.0, 3e4):
+            sig = Recorded(tb, rng.standard_normal(tb.size).cumsum() * scale)
+            want = CubicSpline(sig.time, sig.values, bc_type="not-a-knot").c
+            got = sig.coefficients
+            assert got.shape == want.shape and got.flags.c_contiguous
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    code = ("import sys; from inerter.ride import run_ride; "
+            "run_ride(controller='skyhook', duration=3.0).metrics(); "
+            "print('scipy.interpolate' in sys.modules)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "False"
+
+
 def test_a_recorded_signal_evaluates_as_its_spline_does():
     """`Recorded.evaluate` finds each time's interval once and sums the cubic's terms as
     scipy's `PPoly` does: value, velocity and acceleration equal the spline's own

@@ -219,25 +219,69 @@ class Recorded(Signal):
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)
         inside = (t >= self.time[0]) & (t <= self.time[-1])
-        x, v, a = _spline_xva(self.spline, np.clip(t, self.time[0], self.time[-1]))
+        x, v, a = _spline_xva(self.time, self.coefficients,
+                              np.clip(t, self.time[0], self.time[-1]))
         return np.asarray(x), np.where(inside, v, 0.0), np.where(inside, a, 0.0)
 
     @cached_property
+    def coefficients(self) -> np.ndarray:
+        """The spline's cubic pieces, shape ``(4, n - 1)``: on ``[time[i], time[i + 1]]``
+        the value is ``sum(c[k, i] (t - time[i])**(3 - k))`` (scipy's ``PPoly`` layout,
+        highest power first) -- the very coefficients of :attr:`spline`, without
+        importing :mod:`scipy.interpolate` (:func:`_not_a_knot`)."""
+        return _not_a_knot(self.time, self.values)
+
+    @cached_property
     def spline(self):
-        """The interpolating :class:`scipy.interpolate.CubicSpline` (not-a-knot)."""
-        from scipy.interpolate import CubicSpline  # (here: a 0.4-s import otherwise)
+        """The interpolating :class:`scipy.interpolate.CubicSpline` (not-a-knot): the
+        pieces of :attr:`coefficients`, for scipy's own methods (integrals, roots)."""
+        from scipy.interpolate import CubicSpline  # (here: a 0.35-s import otherwise)
 
         return CubicSpline(self.time, self.values, bc_type="not-a-knot")
 
 
-def _spline_xva(sp, tc):
-    """``sp(tc), sp(tc, 1), sp(tc, 2)`` of a cubic :class:`~scipy.interpolate.PPoly` at
-    ``tc`` within its breakpoints, bitwise (scipy's interval, then the power sum of its
-    ``_ppoly.evaluate_poly1`` term by term, in its order: its products by 1.0 are exact
-    and left out, and its sum's start at 0.0 is kept, since it turns a -0.0 into +0.0),
-    with one interval search instead of three: half the time of a 60-s ride's road
-    evaluated three times."""
-    xk, c = sp.x, sp.c
+def _not_a_knot(x, y):
+    """The coefficients of ``scipy.interpolate.CubicSpline(x, y, bc_type="not-a-knot")``
+    (1-D ``y``, at least 4 points): its construction, operation for operation (scipy
+    1.17's ``CubicSpline`` and ``CubicHermiteSpline``; the slopes at the knots from the
+    same tridiagonal system and the same LAPACK solver, ``scipy.linalg.solve_banded``),
+    so the same bits, without importing :mod:`scipy.interpolate` (which brings
+    :mod:`scipy.optimize` and :mod:`scipy.special`: 0.35 s of every command that drives a
+    recorded signal).  ``tests/test_engine.py`` holds it to scipy's spline."""
+    from scipy.linalg import solve_banded
+
+    n = x.size
+    dx = np.diff(x)
+    slope = np.diff(y, axis=0) / dx
+    A = np.zeros((3, n))  # (banded: upper diagonal, diagonal, lower diagonal)
+    b = np.empty((n,), dtype=y.dtype)
+    A[1, 1:-1] = 2 * (dx[:-1] + dx[1:])
+    A[0, 2:] = dx[:-1]
+    A[-1, :-2] = dx[1:]
+    b[1:-1] = 3 * (dx[1:] * slope[:-1] + dx[:-1] * slope[1:])
+    A[1, 0] = dx[1]
+    A[0, 1] = x[2] - x[0]
+    d = x[2] - x[0]
+    b[0] = ((dx[0] + 2 * d) * dx[1] * slope[0] + dx[0] ** 2 * slope[1]) / d
+    A[1, -1] = dx[-2]
+    A[-1, -2] = x[-1] - x[-3]
+    d = x[-1] - x[-3]
+    b[-1] = (dx[-1] ** 2 * slope[-2] + (2 * d + dx[-1]) * dx[-2] * slope[-1]) / d
+    s = solve_banded((1, 1), A, b.reshape(n, -1), overwrite_ab=True, overwrite_b=True,
+                     check_finite=False).reshape(b.shape)
+    # the Hermite pieces of those slopes (CubicHermiteSpline)
+    slope = np.diff(y, axis=0) / dx
+    t = (s[:-1] + s[1:] - 2 * slope) / dx
+    return np.stack((t / dx, (slope - s[:-1]) / dx - t, s[:-1], y[:-1]))
+
+
+def _spline_xva(xk, c, tc):
+    """``sp(tc), sp(tc, 1), sp(tc, 2)`` of the cubic :class:`~scipy.interpolate.PPoly`
+    of breakpoints ``xk`` and coefficients ``c`` at ``tc`` within its breakpoints,
+    bitwise (scipy's interval, then the power sum of its ``_ppoly.evaluate_poly1`` term
+    by term, in its order: its products by 1.0 are exact and left out, and its sum's
+    start at 0.0 is kept, since it turns a -0.0 into +0.0), with one interval search
+    instead of three: half the time of a 60-s ride's road evaluated three times."""
     i = np.clip(np.searchsorted(xk, tc, side="right") - 1, 0, xk.size - 2)
     s = tc - xk[i]
     c0, c1, c2, c3 = c[0, i], c[1, i], c[2, i], c[3, i]

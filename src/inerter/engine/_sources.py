@@ -55,7 +55,7 @@ _ENCODERS = {
     Recorded: lambda s: (
         SRC_SPLINE, _params(0.0, s.time.size - 1,
                             (s.time.size - 1) / float(s.time[-1] - s.time[0])),
-        np.concatenate([s.time, np.ascontiguousarray(s.spline.c).ravel()])),
+        np.concatenate([s.time, s.coefficients.ravel()])),
 }
 
 
