@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 
 from inerter import InerterValueError
 from inerter.io import Record, read_record
-from inerter.mrmodels import MODELS, fit_model, model_force, nrmse
+from inerter.mrmodels import MODELS, auto_substeps, fit_model, model_force, nrmse
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "mr-damper" / "ranran_50.csv"
 REAL_MAP = "time_s=t,displacement_m=D*0.01,velocity_m_s=V*0.01,voltage_V=Y,force_N=F"
@@ -103,8 +103,38 @@ def test_hysteretic_models_equal_an_independent_scipy_integration(model):
     # measured: 2e-2, 6e-4, 2e-5, 2e-6 at 1, 2, 4, 8 substeps (3 kHz samples, a gentle
     # drive): fourth order until the kinks of |ẋ − ẏ| at the reversals take over
     assert err(4) < 5e-5 and err(8) < 5e-6
-    if model in ("bouc-wen", "spencer"):  # (Dahl's and LuGre's z are slow on this drive)
+    if model == "spencer":  # (Dahl's and LuGre's z are slow on this drive)
         assert 16.0 < err(1) / err(2) < 64.0
+    if model == "bouc-wen":  # in closed form: at the reference's own accuracy (1.4e-7 of
+        # the peak, as RK4 at 2048 substeps is) from one step per sample on
+        assert err(1) < 3e-7 and abs(err(1) - err(8)) < 1e-9
+
+
+def test_the_closed_form_bouc_wen_is_the_limit_of_runge_kutta():
+    """The Bouc–Wen loop (the Riccati equation in ``∫ẋ dt``, in closed form between the
+    sign changes of ``ẋ`` and ``z``) against the Runge–Kutta loop the other models use,
+    run on the same law: RK4 converges to it at fourth order (measured: 4.8e-8, 3.0e-10
+    of the peak at 64, 512 substeps), on the gentle drive and on Spencer's stiff values
+    at the real record's speeds (0.1 to 0.6 m/s, z through its ceiling); and the closed
+    form gives the same force at any number of substeps (to round-off)."""
+    from inerter.mrmodels import _KIND, _hysteretic
+
+    t, x, v, volt = _drive()
+    p = np.array(MODELS["bouc-wen"].start)
+    stiff = p.copy()
+    stiff[6], stiff[7] = 1.28e7, -1.21e7  # (gamma, beta of the real record's optimum)
+    for q, scale in ((p, 1.0), (stiff, 1.0), (p, 60.0)):
+        vv, xx = v * scale, x * scale
+        exact = model_force("bouc-wen", q, t, xx, vv, volt, substeps=1)
+        peak = np.max(np.abs(exact))
+        assert np.max(np.abs(model_force("bouc-wen", q, t, xx, vv, volt, substeps=7)
+                             - exact)) < 1e-12 * peak
+        errs = []
+        for n in (64, 512):
+            out, st = np.empty(t.size), np.empty((t.size, 3))
+            _hysteretic(_KIND["bouc-wen"], q, t, xx, vv, volt, n, out, st)
+            errs.append(np.max(np.abs(out - exact)) / peak)
+        assert errs[1] < 2e-8 and errs[1] < errs[0] / 30.0, errs
 
 
 def test_bingham_filter_is_exact_for_a_linearly_interpolated_command():
@@ -253,13 +283,19 @@ def test_on_the_real_mr_damper_hysteretic_models_beat_bingham_on_held_out_data(m
 @pytest.mark.parametrize("model", ["bouc-wen", "spencer"])
 def test_the_default_substeps_keep_the_stiff_bouc_wen_equation_stable(model):
     """At 0.6 m/s the Bouc-Wen rate is about 5e4 1/s: 4 substeps per 3-kHz sample are
-    past RK4's stability limit (a finite but wrong force); the default is not."""
+    past RK4's stability limit (a finite but wrong force: Spencer's internal Bouc–Wen
+    element); the default is not.  The Bouc–Wen model itself is integrated in closed form:
+    one step per sample is its default, and as good as 96."""
     r = read_record(DATA, columns=REAL_MAP)
     k = 12000
     t, x, v, c = r.time[:k], r.x1[:k], r.velocity[:k], r.voltage[:k]
     p = MODELS[model].start
     ref = model_force(model, p, t, x, v, c, substeps=96)
     scale = np.max(np.abs(ref))
+    if model == "bouc-wen":
+        assert auto_substeps(model, p, t, v, c) == 1
+        assert np.max(np.abs(model_force(model, p, t, x, v, c) - ref)) < 1e-12 * scale
+        return
     assert np.max(np.abs(model_force(model, p, t, x, v, c, substeps=4) - ref)) > 0.05 * scale
     assert np.max(np.abs(model_force(model, p, t, x, v, c) - ref)) < 1e-4 * scale
 

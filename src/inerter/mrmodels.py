@@ -33,14 +33,17 @@ The laws are those of the engine's hysteretic network elements (one definition,
 :mod:`inerter.engine._hysteresis`), so a model fitted here can be placed in a network
 with :meth:`inerter.network.Network.add_hysteretic`.
 
-``n`` is 2 (as Spencer et al. fix it).  The states are integrated by a compiled
-fourth-order Runge–Kutta loop with ``substeps`` steps per sample and the drive
-interpolated linearly between samples (the record's own resolution), so a fit of the
-74 000-sample record costs seconds, not a Python loop per sample.  By default the
-number of substeps follows from the parameters and the record (:func:`auto_substeps`):
-the Bouc–Wen equation is stiff at high velocity (its rate reaches
-``2 (|β| + |γ|) |ẋ| z_max``, 5e4 1/s with Spencer's values at 0.6 m/s), and an explicit
-step beyond its stability limit gives a finite but wrong force.
+``n`` is 2 (as Spencer et al. fix it).  The drive is interpolated linearly between
+samples (the record's own resolution) and the states are integrated by compiled loops,
+so a fit of the 74 000-sample record costs seconds, not a Python loop per sample.
+Bingham's filter and the Bouc–Wen model are integrated in closed form: along the path
+``ξ = ∫ẋ dt`` Bouc–Wen's ``z`` obeys the Riccati equation ``dz/dξ = A − κ z²`` with
+``κ = γ sgn(ẋ) sgn(z) + β`` constant between the sign changes, which the loop locates
+(:func:`_bouc_wen`).  The other models' states go by fourth-order Runge–Kutta with
+``substeps`` steps per sample, by default as many as the parameters and the record ask
+(:func:`auto_substeps`): Spencer's Bouc–Wen variable is stiff at high velocity (its rate
+reaches ``2 (|β| + |γ|) |ẋ − ẏ| z_max``, 5e4 1/s with Spencer's values at 0.6 m/s), and
+an explicit step beyond its stability limit gives a finite but wrong force.
 
 Units are SI throughout (Spencer et al. give N, cm, s: ``N·s/cm`` is 100 N·s/m,
 ``cm⁻²`` is 1e4 m⁻²).
@@ -139,6 +142,116 @@ def _bingham_along(p, x, v, st, out):
         out[k] = (fca + fcb * u) * s + (c0a + c0b * u) * v[k] + f0
 
 
+#: the engine's kind code of the Bouc-Wen law (for the force of :func:`_bouc_wen`)
+_K_BOUC_WEN = _hy.KINDS["bouc-wen"]
+
+
+@njit(inline="always")
+def _riccati(z0, A, kap, dxi):
+    """``z`` after ``dxi`` of ``dz/dξ = A − κ z²`` from ``z0``, in closed form (Bouc–Wen's
+    ``n = 2`` variable against the path ``ξ = ∫ẋ dt``, while the signs of ``ẋ`` and ``z``
+    hold): ``r tanh`` or ``r coth`` toward the ceiling ``r = sqrt(A/κ)``, ``ρ tan`` where
+    ``A/κ < 0``, a line or a hyperbola where ``κ`` or ``A`` is 0."""
+    if dxi == 0.0:
+        return z0
+    if kap == 0.0:
+        return z0 + A * dxi
+    if A == 0.0:
+        return z0 / (1.0 + kap * z0 * dxi)
+    q = A / kap
+    if q > 0.0:
+        r = math.sqrt(q)
+        a = abs(z0)
+        if a < r:
+            return r * math.tanh(kap * r * dxi + math.atanh(z0 / r))
+        if a > r:
+            return r / math.tanh(kap * r * dxi + math.atanh(r / z0))
+        return z0
+    rho = math.sqrt(-q)
+    return rho * math.tan(A * dxi / rho + math.atan(z0 / rho))
+
+
+@njit(inline="always")
+def _to_zero(z0, A, kap):
+    """The path ``ξ`` that :func:`_riccati` takes from ``z0`` to ``z = 0`` (its sign the
+    direction; ``inf``: never, beyond a ceiling or at it)."""
+    if kap == 0.0:
+        return -z0 / A if A != 0.0 else math.inf
+    if A == 0.0:
+        return math.inf
+    q = A / kap
+    if q > 0.0:
+        r = math.sqrt(q)
+        if abs(z0) >= r:
+            return math.inf
+        return -math.atanh(z0 / r) / (kap * r)
+    rho = math.sqrt(-q)
+    return -math.atan(z0 / rho) * rho / A
+
+
+@njit(linked=True)  # (called three times a substep: one body, linked into the loop)
+def _bouc_wen_piece(z, A, gam, bet, dxi):
+    """Bouc–Wen's ``z`` (``n = 2``) over a path ``dxi`` along which ``ẋ`` keeps its sign:
+    ``ż = ẋ (A − (γ sgn(ẋ) sgn(z) + β) z²)``, exact, through ``z = 0`` where it crosses it
+    (at most once: at 0 it moves with ``A dxi``)."""
+    if dxi == 0.0:
+        return z
+    sw = 1.0 if dxi > 0.0 else -1.0
+    if z == 0.0:
+        sz = 1.0 if A * dxi > 0.0 else (-1.0 if A * dxi < 0.0 else 0.0)
+    else:
+        sz = 1.0 if z > 0.0 else -1.0
+        kap = gam * sw * sz + bet
+        xi0 = _to_zero(z, A, kap)
+        if xi0 * sw > 0.0 and abs(xi0) < abs(dxi):  # (through 0: the other branch after)
+            z = 0.0
+            dxi = dxi - xi0
+            sz = -sz
+    return _riccati(z, A, gam * sw * sz + bet, dxi)
+
+
+@njit(nogil=True)
+def _bouc_wen(p, t, x, v, volt, n_sub, out, st):
+    """Bouc–Wen (``n = 2``) exactly for the drive linear between samples: the filter in
+    closed form (as :func:`_bingham`'s), ``y = ∫ẋ``, and ``z`` along the path ``∫ẋ dt``
+    by :func:`_bouc_wen_piece`, each of the ``n_sub`` substeps split where ``ẋ`` changes
+    sign.  No step limit: the equation's stiffness at high velocity costs nothing (RK4
+    needed 114 substeps per sample on the real record's optimum), and any ``n_sub`` gives
+    the same states to round-off."""
+    gam = p[6]
+    bet = p[7]
+    A = p[8]
+    eta = p[9]
+    u = volt[0]
+    y = x[0]
+    z = 0.0
+    for k in range(t.size):
+        if k > 0:
+            hk = t[k] - t[k - 1]
+            e = math.exp(-eta * hk)
+            g = (1.0 - e) / (eta * hk) if eta * hk > 1e-12 else 1.0 - 0.5 * eta * hk
+            u = volt[k] + (u - volt[k - 1]) * e - (volt[k] - volt[k - 1]) * g
+            h = hk / n_sub
+            for j in range(n_sub):
+                wa = v[k - 1] + (v[k] - v[k - 1]) * (j / n_sub)
+                wb = v[k - 1] + (v[k] - v[k - 1]) * ((j + 1.0) / n_sub)
+                if wa * wb < 0.0:  # ẋ through 0 at θ of the substep
+                    th = wa / (wa - wb)
+                    d1 = 0.5 * wa * th * h
+                    d2 = 0.5 * wb * (1.0 - th) * h
+                    z = _bouc_wen_piece(z, A, gam, bet, d1)
+                    z = _bouc_wen_piece(z, A, gam, bet, d2)
+                    y += d1 + d2
+                else:
+                    d = 0.5 * (wa + wb) * h
+                    z = _bouc_wen_piece(z, A, gam, bet, d)
+                    y += d
+        st[k, 0] = u
+        st[k, 1] = y
+        st[k, 2] = z
+    _force_along(_K_BOUC_WEN, p, x, v, st, out)
+
+
 # the state models' kinds (the order of their parameters: MODELS); their laws are the
 # engine's hysteretic elements' (one definition, :mod:`inerter.engine._hysteresis`)
 _KIND = {m: _hy.KINDS[m] for m in ("bouc-wen", "spencer", "dahl", "lugre")}
@@ -225,6 +338,8 @@ def _evaluate(spec: _Model, p, t, x, v, c, n_sub: int, states=None) -> np.ndarra
     st = np.empty((t.size, 3)) if states is None else states
     if spec.name == "bingham":
         _bingham(p, t, x, v, c, n_sub, out, st)
+    elif spec.name == "bouc-wen":
+        _bouc_wen(p, t, x, v, c, n_sub, out, st)
     else:
         _hysteretic(_KIND[spec.name], p, t, x, v, c, n_sub, out, st)
     if not np.all(np.isfinite(out)):
@@ -260,9 +375,10 @@ def auto_substeps(model: str, params, time, velocity, voltage=None, *,
     asks for 4e-5 of the peak, 48 give 3e-6):
     the rate bounded by ``2 (|β| + |γ|) max|ẋ| z_max`` (``z_max = sqrt(A / (β + γ))``,
     the Bouc–Wen variable's ceiling), the Spencer coupling ``A α_max / (c0 + c1)`` and
-    ``k0 / (c0 + c1)``, and the filter's ``η``.  Bingham needs 1."""
+    ``k0 / (c0 + c1)``, and the filter's ``η``.  Bingham and Bouc–Wen need 1 (their
+    states are integrated in closed form: :func:`_bingham`, :func:`_bouc_wen`)."""
     spec = _spec(model)
-    if spec.name == "bingham":
+    if spec.name in _EXACT:
         return 1
     n = _substeps(spec, _param_vector(spec, params), *_drive_extent(time, velocity, voltage),
                   courant)
@@ -281,9 +397,13 @@ def _drive_extent(time, velocity, voltage) -> tuple:
     return h, vmax, umax
 
 
+#: the models whose states the loops integrate in closed form: one step per sample
+_EXACT = ("bingham", "bouc-wen")
+
+
 def _substeps(spec: _Model, p: np.ndarray, h: float, vmax: float, umax: float,
               courant: float = 2.0) -> int:
-    if spec.name == "bingham":
+    if spec.name in _EXACT:
         return 1
     rate = _hy.rate_bound(spec.name, dict(zip(spec.params, p)), vmax, 0.0, umax)
     return max(1, int(math.ceil(rate * h / courant)) if math.isfinite(rate) else 1_000_000)
@@ -453,7 +573,7 @@ def fit_model(model: str, record, *, train: slice | None = None,
     standard errors.  On the first 8 s of the real record (60 % train) this reaches the
     same optima as the search over every parameter, to four digits of NRMSE, 1.4–9
     times sooner (Dahl 6.1 → 0.7 s, Bouc–Wen 25 → 7.4 s, LuGre 63 → 17 s, Spencer 21 →
-    15 s).
+    15 s; Bouc–Wen then 0.8 s with its ``z`` in closed form, :func:`_bouc_wen`).
 
     Each evaluation is held to ``max_substeps`` Runge–Kutta steps per sample (default
     eight times what the start needs, at least 256; with ``substeps`` given, that many):

@@ -54,7 +54,7 @@ def warm_up(kernels=("rk",)) -> None:
             from ..mrmodels import model_force
 
             t = np.linspace(0.0, 0.01, 11)
-            for model in ("bingham", "spencer"):
+            for model in ("bingham", "bouc-wen", "spencer"):
                 model_force(model, {}, t, 1e-3 * t, 0.1 + 0 * t, 0 * t)
         elif kernel == "lanes":
             from .core import steady_cycle
