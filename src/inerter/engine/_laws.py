@@ -179,6 +179,11 @@ def sample(kind, lp, li, t, probe, src_kind, src_par, table, xd, vd, ad, bounds,
     return bad
 
 
+#: :func:`sample` inlined where the exact loop calls it at every sample: the call's
+#: flattened arguments (some twenty arrays) cost about as much as the law itself
+_sample_inline = njit(inline="always")(getattr(sample, "py_func", sample))  # (no JIT: itself)
+
+
 @njit(inline="always")
 def _borrow_trace(tr):
     return Trace(borrow(tr.x), borrow(tr.v), borrow(tr.a), borrow(tr.phi), borrow(tr.mode),
@@ -246,8 +251,8 @@ def run_exact(ws, kb, bounds, uforce, t_start, n_steps, n_sub, m, y, mode, out, 
     s = i0  # (0, not a literal: sample compiles for one type of its row index, not two)
     while i0 < n_steps:
         i1 = min(i0 + m, n_steps)
-        bad = sample(law, lp, li, t_start + i0 * h, probe, src_kind, src_par, table, xd, vd,
-                     ad, bounds, uforce, nu, group_of, kb, LOG, s)
+        bad = _sample_inline(law, lp, li, t_start + i0 * h, probe, src_kind, src_par, table,
+                             xd, vd, ad, bounds, uforce, nu, group_of, kb, LOG, s)
         s += 1
         if bad >= 0:
             carry_end(ws, wk, sl - sl - 1, y, mode, i0, n_sub, out)  # (-1 as a variable)
