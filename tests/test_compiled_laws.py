@@ -69,6 +69,38 @@ def test_tracking_with_each_compensator_compiled_is_bitwise(monkeypatch, compens
         assert power.max() <= 50.0 * (1 + 1e-9) and np.mean(power > 49.9) > 0.05
 
 
+def test_a_held_command_reuses_the_steps_constant_part_even_where_one_slot_is_rebuilt():
+    """At a sample that holds its command (skyhook: about half of them) the compiled loop
+    keeps the step's constant part from the sample before, keyed by the slot, its mode
+    and the constants (the Python path, a fresh segment at every sample, computes it
+    anew).  Six friction groups, one more than the exact kernel keeps slots for: its one
+    slot is rebuilt for whichever modes the masses stick and slip in, and the run is
+    still bitwise the Python path's."""
+    from inerter.engine._exact.layout import MAX_CACHED_GROUPS
+    from inerter.excitation import Sine
+    from inerter.network import Network
+
+    n = MAX_CACHED_GROUPS + 1
+    net = Network()
+    net.add_node("base")
+    prev = "base"
+    for k in range(n):
+        net.add_node(f"m{k}", mass=1.0 + 0.3 * k)
+        net.add_spring(f"k{k}", f"m{k}", prev, 400.0 + 50.0 * k)
+        net.add_friction(f"f{k}", f"m{k}", "ground", 2.0 + 1.5 * k)
+        prev = f"m{k}"
+    net.prescribe("base", Sine(amplitude=0.1, frequency=2.0))
+    law = Skyhook(c_sky=400.0, ends=(f"m{n - 1}", "ground"), mr_element=f"f{n - 1}",
+                  friction=2.0 + 1.5 * (n - 1), f_max=30.0)
+    runs = [simulate(net, duration=2.0, solver="exact", controller=law, controller_path=path)
+            for path in ("python", "compiled")]
+    _assert_same(*runs)
+    log = runs[1].controller_log
+    held = np.mean(np.diff(log["mr_command_N"]) == 0.0)
+    assert 0.2 < held < 0.95, held  # (the memo is used, and so is the recomputation)
+    assert len(set(map(tuple, runs[1].modes.tolist()))) > 3  # (the one slot rebuilt)
+
+
 def test_isolator_and_substeps_and_slow_sampling(monkeypatch):
     """Samples every 5 ms over 4 substeps of a 1-ms output step: the hold lands on the
     same output rows."""

@@ -304,6 +304,32 @@ def affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qmask):
     return acc
 
 
+@njit(inline="always")
+def _affine_memo(memo, l, s, z, ws, qmask):
+    """Whether :func:`affine`'s outputs in the work arrays are those of slot ``s`` (its
+    mode ``ws.slot_code``), channels ``qmask`` and the constant part of ``z``: a
+    controlled run's sample that holds its command (skyhook: every other sample, the MR
+    force at its floor) needs no new ones.  Equal inputs give equal outputs, the sign of
+    zero included (each sum starts at 0.0, and 0.0 + -0.0 is 0.0).  If not, records
+    these inputs and returns False (the caller then computes them)."""
+    lay = ws.layout
+    nd = lay.ndyn
+    code = ws.slot_code[l, s]
+    same = memo[0] == s and memo[1] == code and memo[2] == qmask
+    if same:
+        for c in range(nd, lay.na):
+            if memo[3 + c - nd] != z[c]:  # (NaN: never the same)
+                same = False
+                break
+    if not same:
+        memo[0] = s
+        memo[1] = code
+        memo[2] = qmask
+        for c in range(nd, lay.na):
+            memo[3 + c - nd] = z[c]
+    return same
+
+
 @njit(linked=True)
 def _run(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub, rec, out, wk):
     """Whole steps ``i_from .. i_to-1`` (times ``t0 + i·h``): the exact propagator where a
@@ -350,14 +376,16 @@ def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
     oev = nf + ng + lay.npr
     quad = do_en
     nev = 2 * ng
-    B, GC, WL, KQ, met, act = wk
+    B, GC, WL, KQ, met, act, memo = wk
     if quad and has_forms[l, s] == 0:  # (the test here: a call passing ws costs)
         build_step_forms(l, s, ws)
     Fm = propagator[l, s]
     Rm = rows[l, s]
     Wm = step_forms[l, s]
     mask = has_forms[l, s] >> 1
-    affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, mask & 15 if quad else 0)
+    qm = mask & 15 if quad else 0
+    if not _affine_memo(memo, l, s, z, ws, qm):
+        affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qm)
     for q in range(4):
         act[q] = ((mask >> q) & 1) == 1
     for i in range(i_from, i_to):
@@ -431,8 +459,9 @@ def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
             Rm = rows[l, s]
             Wm = step_forms[l, s]
             mask = has_forms[l, s] >> 1
-            affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ,
-                   mask & 15 if quad else 0)
+            qm = mask & 15 if quad else 0
+            if not _affine_memo(memo, l, s, z, ws, qm):
+                affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qm)
             for q in range(4):
                 act[q] = ((mask >> q) & 1) == 1
         for j in range(nx):
@@ -446,22 +475,23 @@ def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
 def segment_work(ws):
     """The work arrays of a run's segments (allocated once per controlled run): the
     augmented state and its successor, the energies, and the step loop's offsets, event constants,
-    linear and constant quadrature parts, metrics and active channels."""
+    linear and constant quadrature parts, metrics and active channels, and what those parts
+    were computed from (:func:`_affine_memo`)."""
     lay = ws.layout
     na = lay.na
     nd = lay.ndyn
     return (np.zeros(na), np.zeros(na), np.zeros(4), np.zeros(nd),
             np.zeros(max(2 * lay.ng, 1)), np.zeros((N_CH, nd)), np.zeros(N_CH), np.zeros(N_MET),
-            np.zeros(N_CH, dtype=np.bool_))
+            np.zeros(N_CH, dtype=np.bool_), np.full(3 + na - nd, np.nan))
 
 
 @njit(linked=True)
 def borrowed_work(wk):
     """``wk`` (:func:`segment_work`) as views that hold no reference (the caller keeps
     ``wk`` alive): a controlled run hands them on at every sample."""
-    z, zn, en, B, GC, WL, KQ, met, act = wk
+    z, zn, en, B, GC, WL, KQ, met, act, memo = wk
     return (borrow(z), borrow(zn), borrow(en), borrow(B), borrow(GC), borrow(WL),
-            borrow(KQ), borrow(met), borrow(act))
+            borrow(KQ), borrow(met), borrow(act), borrow(memo))
 
 
 @njit
@@ -490,7 +520,7 @@ def segment_body(ws, bounds, uforce, t_start, i0, i1, n_sub, y, mode, out, count
     s = _begin(l, z, en, y, bounds, uforce, t_start + i0 * h, mode, ws, counters)
     if s >= 0:
         s = _run(l, z, zn, mode, s, i0, i1, t_start, ws, en, True, counters, n_sub, True, out,
-                 (wk[3], wk[4], wk[5], wk[6], wk[7], wk[8]))
+                 (wk[3], wk[4], wk[5], wk[6], wk[7], wk[8], wk[9]))
     _save_state(z, en, y, nf)
     if s < 0 or counters[2] == STATUS_ZENO or counters[2] == STATUS_NONFINITE:
         return
@@ -596,7 +626,7 @@ def carry_segment(ws, wk, bounds, uforce, t_start, i0, i1, n_sub, mode, out, cou
     s = restart(l, z, bounds, uforce, t_start + i0 * ws.h, mode, ws, counters)
     if s >= 0:
         s = _run_inline(l, z, zn, mode, s, i0, i1, t_start, ws, en, True, counters, n_sub,
-                        True, out, (wk[3], wk[4], wk[5], wk[6], wk[7], wk[8]))
+                        True, out, (wk[3], wk[4], wk[5], wk[6], wk[7], wk[8], wk[9]))
     if s < 0 or counters[2] == STATUS_ZENO or counters[2] == STATUS_NONFINITE:
         return -1
     _record_row(l, l, s, z, mode, en, ws, probe)
