@@ -304,20 +304,18 @@ def affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qmask):
     return acc
 
 
-@njit(inline="always")
-def _affine_memo(memo, l, s, z, ws, qmask):
+@njit(linked=True)  # (one body for the step loop's four instances; small arguments)
+def _affine_memo(memo, s, code, qmask, z, nd, na):
     """Whether :func:`affine`'s outputs in the work arrays are those of slot ``s`` (its
-    mode ``ws.slot_code``), channels ``qmask`` and the constant part of ``z``: a
-    controlled run's sample that holds its command (skyhook: every other sample, the MR
-    force at its floor) needs no new ones.  Equal inputs give equal outputs, the sign of
-    zero included (each sum starts at 0.0, and 0.0 + -0.0 is 0.0).  If not, records
-    these inputs and returns False (the caller then computes them)."""
-    lay = ws.layout
-    nd = lay.ndyn
-    code = ws.slot_code[l, s]
+    mode ``code``, ``ws.slot_code``), channels ``qmask`` and the constant part of ``z``
+    (entries ``nd .. na``): a controlled run's sample that holds its command (skyhook:
+    every other sample, the MR force at its floor) needs no new ones.  Equal inputs give
+    equal outputs, the sign of zero included (each sum starts at 0.0, and 0.0 + -0.0 is
+    0.0).  If not, records these inputs and returns False (the caller then computes
+    them)."""
     same = memo[0] == s and memo[1] == code and memo[2] == qmask
     if same:
-        for c in range(nd, lay.na):
+        for c in range(nd, na):
             if memo[3 + c - nd] != z[c]:  # (NaN: never the same)
                 same = False
                 break
@@ -325,7 +323,7 @@ def _affine_memo(memo, l, s, z, ws, qmask):
         memo[0] = s
         memo[1] = code
         memo[2] = qmask
-        for c in range(nd, lay.na):
+        for c in range(nd, na):
             memo[3 + c - nd] = z[c]
     return same
 
@@ -384,7 +382,7 @@ def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
     Wm = step_forms[l, s]
     mask = has_forms[l, s] >> 1
     qm = mask & 15 if quad else 0
-    if not _affine_memo(memo, l, s, z, ws, qm):
+    if not _affine_memo(memo, s, ws.slot_code[l, s], qm, z, lay.ndyn, na):
         affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qm)
     for q in range(4):
         act[q] = ((mask >> q) & 1) == 1
@@ -460,7 +458,7 @@ def _run_w(l, z, zn, modes, s, i_from, i_to, t0, ws, en, do_en, counters, n_sub,
             Wm = step_forms[l, s]
             mask = has_forms[l, s] >> 1
             qm = mask & 15 if quad else 0
-            if not _affine_memo(memo, l, s, z, ws, qm):
+            if not _affine_memo(memo, s, ws.slot_code[l, s], qm, z, lay.ndyn, na):
                 affine(l, s, z, lay, propagator, step_forms, rows, B, GC, WL, KQ, qm)
             for q in range(4):
                 act[q] = ((mask >> q) & 1) == 1
