@@ -259,18 +259,18 @@ def _not_a_knot(x, y):
     A[0, 2:] = dx[:-1]
     A[-1, :-2] = dx[1:]
     b[1:-1] = 3 * (dx[1:] * slope[:-1] + dx[:-1] * slope[1:])
-    A[1, 0] = dx[1]
-    A[0, 1] = x[2] - x[0]
     d = x[2] - x[0]
+    A[1, 0] = dx[1]
+    A[0, 1] = d
     b[0] = ((dx[0] + 2 * d) * dx[1] * slope[0] + dx[0] ** 2 * slope[1]) / d
-    A[1, -1] = dx[-2]
-    A[-1, -2] = x[-1] - x[-3]
     d = x[-1] - x[-3]
+    A[1, -1] = dx[-2]
+    A[-1, -2] = d
     b[-1] = (dx[-1] ** 2 * slope[-2] + (2 * d + dx[-1]) * dx[-2] * slope[-1]) / d
     s = solve_banded((1, 1), A, b.reshape(n, -1), overwrite_ab=True, overwrite_b=True,
                      check_finite=False).reshape(b.shape)
-    # the Hermite pieces of those slopes (CubicHermiteSpline)
-    slope = np.diff(y, axis=0) / dx
+    # the Hermite pieces of those slopes (CubicHermiteSpline, which forms the same
+    # chord slopes again)
     t = (s[:-1] + s[1:] - 2 * slope) / dx
     return np.stack((t / dx, (slope - s[:-1]) / dx - t, s[:-1], y[:-1]))
 

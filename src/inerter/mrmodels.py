@@ -114,6 +114,15 @@ MODELS = {
 
 
 # ------------------------------------------------------------------ compiled loops
+@njit(inline="always")
+def _filtered(u, volt, k, h, eta):
+    """The filtered command ``u̇ = −η (u − v)`` at sample ``k`` from ``u`` at ``k − 1``,
+    ``h`` later: exact for a command linear over the sample."""
+    e = math.exp(-eta * h)
+    g = (1.0 - e) / (eta * h) if eta * h > 1e-12 else 1.0 - 0.5 * eta * h
+    return volt[k] + (u - volt[k - 1]) * e - (volt[k] - volt[k - 1]) * g
+
+
 @njit(nogil=True)  # (a fit's Jacobian columns run side by side in threads)
 def _bingham(p, t, x, v, volt, n_sub, out, st):
     """The Bingham force into ``out``, the filtered command at each sample into
@@ -121,11 +130,8 @@ def _bingham(p, t, x, v, volt, n_sub, out, st):
     eta = p[5]
     u = volt[0]
     for k in range(t.size):
-        if k > 0:  # the filter, exact for a command held linear over the sample
-            h = t[k] - t[k - 1]
-            e = math.exp(-eta * h)
-            g = (1.0 - e) / (eta * h) if eta * h > 1e-12 else 1.0 - 0.5 * eta * h
-            u = volt[k] + (u - volt[k - 1]) * e - (volt[k] - volt[k - 1]) * g
+        if k > 0:
+            u = _filtered(u, volt, k, t[k] - t[k - 1], eta)
         st[k, 0] = u
         st[k, 1] = x[k]
         st[k, 2] = 0.0
@@ -213,7 +219,7 @@ def _bouc_wen_piece(z, A, gam, bet, dxi):
 @njit(nogil=True)
 def _bouc_wen(p, t, x, v, volt, n_sub, out, st):
     """Bouc–Wen (``n = 2``) exactly for the drive linear between samples: the filter in
-    closed form (as :func:`_bingham`'s), ``y = ∫ẋ``, and ``z`` along the path ``∫ẋ dt``
+    closed form (:func:`_filtered`, as Bingham's), ``y = ∫ẋ``, and ``z`` along the path ``∫ẋ dt``
     by :func:`_bouc_wen_piece`, each of the ``n_sub`` substeps split where ``ẋ`` changes
     sign.  No step limit: the equation's stiffness at high velocity costs nothing (RK4
     needed 114 substeps per sample on the real record's optimum), and any ``n_sub`` gives
@@ -228,9 +234,7 @@ def _bouc_wen(p, t, x, v, volt, n_sub, out, st):
     for k in range(t.size):
         if k > 0:
             hk = t[k] - t[k - 1]
-            e = math.exp(-eta * hk)
-            g = (1.0 - e) / (eta * hk) if eta * hk > 1e-12 else 1.0 - 0.5 * eta * hk
-            u = volt[k] + (u - volt[k - 1]) * e - (volt[k] - volt[k - 1]) * g
+            u = _filtered(u, volt, k, hk, eta)
             h = hk / n_sub
             for j in range(n_sub):
                 wa = v[k - 1] + (v[k] - v[k - 1]) * (j / n_sub)
