@@ -218,6 +218,8 @@ class Recorded(Signal):
 
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)
+        if t.ndim == 1 and t.size and self.time[0] <= t.min() and t.max() <= self.time[-1]:
+            return _spline_xva(self.time, self.coefficients, t)  # (all inside: no clip)
         inside = (t >= self.time[0]) & (t <= self.time[-1])
         x, v, a = _spline_xva(self.time, self.coefficients,
                               np.clip(t, self.time[0], self.time[-1]))
@@ -281,7 +283,24 @@ def _spline_xva(xk, c, tc):
     bitwise (scipy's interval, then the power sum of its ``_ppoly.evaluate_poly1`` term
     by term, in its order: its products by 1.0 are exact and left out, and its sum's
     start at 0.0 is kept, since it turns a -0.0 into +0.0), with one interval search
-    instead of three: half the time of a 60-s ride's road evaluated three times."""
+    instead of three: half the time of a 60-s ride's road evaluated three times.
+
+    At the breakpoints themselves (``tc`` the first ``len(tc)`` of ``xk``, as a run's
+    output times are of its road's), a piece's offset is 0.0, so the sums reduce to their
+    first terms plus 0.0 (every other term a signed zero, which leaves a sum unchanged
+    but for -0.0 + 0.0): the same bits without the search and the products."""
+    n = tc.shape[0] if tc.ndim == 1 else -1
+    if 2 <= n <= xk.size and np.array_equal(tc, xk[:n]) and np.isfinite(c[:3]).all():
+        k = min(n, xk.size - 1)  # (the last breakpoint is its last piece's end)
+        x = np.empty(n)
+        v = np.empty(n)
+        a = np.empty(n)
+        np.add(c[3, :k], 0.0, out=x[:k])
+        np.add(c[2, :k], 0.0, out=v[:k])
+        np.add(c[1, :k] * 2.0, 0.0, out=a[:k])
+        if k < n:
+            x[k:], v[k:], a[k:] = _spline_xva(xk, c, tc[k:])
+        return x, v, a
     i = np.clip(np.searchsorted(xk, tc, side="right") - 1, 0, xk.size - 2)
     s = tc - xk[i]
     c0, c1, c2, c3 = c[0, i], c[1, i], c[2, i], c[3, i]
