@@ -92,6 +92,52 @@ def test_energy_balance_closes():
     assert dissipated > 0.99 * e["input_J"][-1] - abs(e["stored_J"][-1])
 
 
+def test_a_results_forces_and_energies_are_formed_where_read_and_read_as_dicts():
+    """A result's element forces and energies are formed on first access (most uses read
+    a few: a ride's metrics three forces and no energy), and read as the plain dicts they
+    stand for: the same values as the formulas, through indexing, ``get``, ``items``,
+    ``dict``, ``{**d}``, ``==``, pandas, pickling and copying."""
+    import copy
+    import pickle
+
+    import pandas as pd
+
+    from inerter.engine.results import _PENDING, LazyArrays
+    from inerter.ride import run_ride
+
+    r = simulate(rig_net(), duration=1.0)
+    assert isinstance(r.forces, dict) and isinstance(r.forces, LazyArrays)
+    assert list(r.forces) == ["b", "mr", "ks", "cs"] and len(r.energy) == 6
+    assert all(dict.__getitem__(r.energy, k) is _PENDING for k in r.energy)  # (none formed)
+    x1, v1, a1 = r.node("x1")
+    x2, v2, a2 = r.node("x2")
+    np.testing.assert_array_equal(r.forces["ks"], 5.5e6 * (x2 - 0.0))
+    np.testing.assert_array_equal(r.forces.get("b"), 600.0 * (a1 - a2))
+    assert r.forces.get("nothing") is None and "mr" in r.forces and "x" not in r.forces
+    assert dict.__getitem__(r.forces, "cs") is _PENDING  # (only what was read)
+    plain = dict(r.forces)
+    assert type(plain) is dict and set(plain) == set(r.forces)
+    assert all(np.array_equal(plain[k], v) for k, v in r.forces.items())
+    assert {**r.energy}.keys() == r.energy.keys()
+    e = r.energy
+    np.testing.assert_array_equal(
+        e["balance_J"], e["input_J"] - e["stored_J"] - e["damping_J"] - e["friction_J"]
+        - e["actuators_J"])
+    frame = pd.DataFrame(r.energy)
+    assert list(frame.columns) == list(r.energy)
+    np.testing.assert_array_equal(frame["stored_J"].to_numpy(), e["stored_J"])
+    for other in (pickle.loads(pickle.dumps(r.forces)), copy.deepcopy(r.forces),
+                  copy.copy(r.forces), r.forces.copy()):
+        assert type(other) is dict and list(other) == list(r.forces)
+        assert all(np.array_equal(other[k], r.forces[k]) for k in other)
+    ride = run_ride(controller="skyhook", duration=3.0)
+    ride.metrics()
+    formed = {k for k in ride.result.forces
+              if dict.__getitem__(ride.result.forces, k) is not _PENDING}
+    assert formed == {"tyre_k", "sai.friction"}
+    assert all(dict.__getitem__(ride.result.energy, k) is _PENDING for k in ride.result.energy)
+
+
 def test_energy_balance_two_dof_with_two_friction_elements_and_actuator():
     net = Network()
     net.add_node("base")
@@ -331,3 +377,23 @@ def test_a_recorded_signal_evaluates_as_its_spline_does():
                 sp(t, nu)).max())
         x, v, a = sig.evaluate(np.array([tb[0] - 1.0, tb[-1] + 1.0]))
         assert list(x) == [sp(tb[0]), sp(tb[-1])] and not v.any() and not a.any()
+
+
+def test_a_recorded_signal_at_its_own_breakpoints_is_bitwise_its_general_evaluation():
+    """At its breakpoints (a run's output times are its road's first breakpoints) the
+    evaluation skips the search and the zero-offset terms: the same bits as the general
+    evaluation, signed zeros included, for a prefix of the breakpoints and for all of
+    them (whose last is its last piece's end)."""
+    from inerter.excitation import Recorded
+
+    rng = np.random.default_rng(5)
+    tb = np.arange(0.0, 2.0005, 1e-3)
+    y = rng.standard_normal(tb.size).cumsum() * 1e-3
+    y[:4] = [-0.0, 0.0, -0.0, 0.0]  # (flat and signed-zero pieces)
+    sig = Recorded(tb, y)
+    for m in (2, 1000, tb.size - 1, tb.size):
+        fast = sig.evaluate(tb[:m])
+        general = sig.evaluate(np.concatenate([tb[:m], [tb[0]]]))  # (not a prefix)
+        for f, g in zip(fast, general):
+            assert np.array_equal(f, g[:m]) and np.array_equal(np.signbit(f),
+                                                               np.signbit(g[:m]))

@@ -45,7 +45,7 @@ A *linear* kind (it enters M, C or K with one parameter) is one line: its class 
 :mod:`inerter.network` (with ``Network.add_...``) and its entry in ``compile._FIELD``
 (the parameter and the matrix).  ``compile._stamps`` then assembles it, ``vary`` can set
 it per run, and everything else (both solvers, packing, batches, sweeps) follows from
-the packed matrices; its force is one branch of ``results._element_forces`` and its
+the packed matrices; its force is one branch of ``results._element_force`` and its
 power falls into the damping channel (C) or the stored energy (M, K) by itself.
 
 A *state element* (a law with internal states, like the hysteretic elements Bouc–Wen,

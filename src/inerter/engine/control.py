@@ -135,11 +135,13 @@ class KernelLaw:
         object.__setattr__(self, "index", np.ascontiguousarray(self.index, dtype=np.int64))
 
     def log(self, rows: np.ndarray, times: np.ndarray) -> dict:
-        """The run's ``controller_log`` from the kernel's rows and the sample times."""
-        out = {"time_s": times}
-        for k, name in enumerate(self.log_names):
-            out[name] = rows[:, k].copy()
-        return out
+        """The run's ``controller_log`` from the kernel's rows and the sample times (each
+        column copied out of ``rows`` where first read: :class:`~.results.LazyArrays`)."""
+        from .results import LazyArrays
+
+        column = {name: k for k, name in enumerate(self.log_names)}
+        return LazyArrays(("time_s",) + tuple(self.log_names),
+                          lambda name: times if name == "time_s" else rows[:, column[name]].copy())
 
 
 #: the compiled loop's "law" for a run without a controller (``_laws.LAW_NONE``: it

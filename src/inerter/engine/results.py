@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import threading
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -65,7 +66,9 @@ class SimulationResult:
     x, v, a : ndarray (n, ncoords)
         Node displacements [m], velocities [m/s], accelerations [m/s²].
     forces : dict of ndarray
-        Every element's tension [N] (force on its ``j`` node; see :mod:`inerter.network`).
+        Every element's tension [N] (force on its ``j`` node; see :mod:`inerter.network`),
+        each formed where first read (a :class:`LazyArrays`; ``dict(result.forces)`` is
+        the plain dict).
     friction : tuple of str
         Friction elements, the columns of ``modes`` and ``bounds``.
     modes : ndarray (n, nfriction) of int8
@@ -73,11 +76,11 @@ class SimulationResult:
     bounds : ndarray (n, nfriction)
         Friction bounds in force at each output time [N].
     energy : dict of ndarray
-        Cumulative ``damping_J``, ``friction_J``, ``actuators_J`` (absorbed), ``input_J``
-        (work of the sources), ``hysteretic_J`` (where the network has hysteretic or
-        backlash elements: the work they absorbed, what they dissipated plus what their
-        springs and internal states hold),
-        ``stored_J`` (kinetic + inertance + spring energy, minus its initial value) and
+        Each formed where first read, as ``forces``.  Cumulative ``damping_J``,
+        ``friction_J``, ``actuators_J`` (absorbed), ``input_J`` (work of the sources),
+        ``hysteretic_J`` (where the network has hysteretic or backlash elements: the
+        work they absorbed, what they dissipated plus what their springs and internal
+        states hold), ``stored_J`` (kinetic + inertance + spring energy, minus its initial value) and
         ``balance_J`` (input − stored − absorbed: zero up to integration error).
     n_events, n_steps : int
         Mode switches located; steps taken (whole steps plus the pieces of steps
@@ -93,7 +96,8 @@ class SimulationResult:
     controller_log : dict of ndarray
         What the controller recorded with :meth:`Measurement.record
         <inerter.engine.control.Measurement.record>`, one row per call: ``time_s`` and each
-        recorded name (empty without a controller).
+        recorded name (empty without a controller; a compiled law's columns are formed
+        where first read, as ``forces``).
     """
 
     time: np.ndarray
@@ -197,34 +201,140 @@ def _driven_kinematics(sys: CompiledSystem, t):
     return tuple(np.column_stack([o[i] for o in out]) for i in range(3))
 
 
-def _element_forces(sys, forces, x, v, a, PHI, UHIST, HF, rel):
-    """Every element's tension [N] into ``forces``."""
-    for el in sys.network.elements.values():
-        if isinstance(el, Spring):
-            forces[el.name] = el.k * rel(x, el)
-        elif isinstance(el, Damper):
-            forces[el.name] = el.c * rel(v, el)
-        elif isinstance(el, Inerter):
-            forces[el.name] = el.b * rel(a, el)
-        elif isinstance(el, Friction):
-            forces[el.name] = PHI[:, sys.friction.index(el.name)].copy()
-        elif isinstance(el, ForceElement):
-            forces[el.name] = UHIST[:, sys.actuators.index(el.name)].copy()
-        elif isinstance(el, (Hysteretic, Backlash)):
-            forces[el.name] = HF[:, sys.hysteretic.index(el.name)].copy()
+_PENDING = object()  # (an entry not yet formed)
+
+
+class LazyArrays(dict):
+    """A ``dict`` of names to arrays, each formed on its first access and then kept: a
+    result's element forces and energies, of which many uses read a few or none (a
+    ride's metrics read three forces and no energy; a sweep keeps only its rows).
+
+    Everything that reads an entry forms it: indexing, ``get``, ``values``, ``items``,
+    iteration with ``dict(...)``, ``{**d}``, ``pandas.DataFrame(d)``, ``json``, ``==``,
+    ``repr`` and pickling (pickled, it *is* the plain dict).  Membership, ``len`` and the
+    keys need no entry formed.  ``make(name)`` forms one; thread-safe."""
+
+    __slots__ = ("_make", "_lock")
+
+    def __init__(self, names, make):
+        super().__init__(dict.fromkeys(names, _PENDING))
+        self._make = make
+        self._lock = threading.Lock()
+
+    def __getitem__(self, name):
+        value = dict.__getitem__(self, name)
+        if value is not _PENDING:
+            return value
+        with self._lock:  # (two threads asking at once form it once)
+            value = dict.__getitem__(self, name)
+            if value is _PENDING:
+                with np.errstate(over="ignore", invalid="ignore"):  # (checked by finish)
+                    value = self._make(name)
+                dict.__setitem__(self, name, value)
+        return value
+
+    def _formed(self) -> dict:
+        return {name: self[name] for name in dict.keys(self)}
+
+    def get(self, name, default=None):
+        return self[name] if name in self else default
+
+    def __iter__(self):  # (a Python __iter__: dict(d) and {**d} then index each key)
+        return dict.__iter__(self)
+
+    def values(self):
+        return self._formed().values()
+
+    def items(self):
+        return self._formed().items()
+
+    def copy(self) -> dict:
+        return self._formed()
+
+    def pop(self, name, *default):
+        value = self[name] if name in self or not default else default[0]
+        dict.pop(self, name, None)
+        return value
+
+    def popitem(self):
+        name = next(reversed(dict.keys(self)))
+        return name, self.pop(name)
+
+    def setdefault(self, name, default=None):
+        if name in self:
+            return self[name]
+        dict.__setitem__(self, name, default)
+        return default
+
+    def __eq__(self, other):
+        if isinstance(other, LazyArrays):
+            other = other._formed()
+        return self._formed() == other if isinstance(other, dict) else NotImplemented
+
+    __hash__ = None
+
+    def __repr__(self):
+        return repr(self._formed())
+
+    def __reduce__(self):
+        return (dict, (self._formed(),))
+
+
+def _element_force(sys, el, x, v, a, PHI, UHIST, HF, rel):
+    """One element's tension [N] (see :func:`_force_names`)."""
+    if isinstance(el, Spring):
+        return el.k * rel(x, el)
+    if isinstance(el, Damper):
+        return el.c * rel(v, el)
+    if isinstance(el, Inerter):
+        return el.b * rel(a, el)
+    if isinstance(el, Friction):
+        return PHI[:, sys.friction.index(el.name)].copy()
+    if isinstance(el, ForceElement):
+        return UHIST[:, sys.actuators.index(el.name)].copy()
+    return HF[:, sys.hysteretic.index(el.name)].copy()  # (Hysteretic, Backlash)
+
+
+_FORCE_KINDS = (Spring, Damper, Inerter, Friction, ForceElement, Hysteretic, Backlash)
+
+
+def _energies(sys, EN, x, v):
+    """The run's cumulative energies [J] (see :class:`SimulationResult`), in their order:
+    ``(names, make)`` for a :class:`LazyArrays`; ``stored_J`` and ``balance_J`` are
+    formed once, on the first access to either."""
+    names = ["damping_J", "friction_J", "actuators_J", "input_J", "stored_J", "balance_J"]
+    column = {"damping_J": 0, "friction_J": 1, "actuators_J": 2, "input_J": 3}
+    if sys.n_hysteretic:  # (the channel exists only with state elements)
+        names.append("hysteretic_J")
+        column["hysteretic_J"] = 4
+    formed = {}
+
+    def make(name):
+        if name in column:
+            return EN[:, column[name]].copy()
+        if not formed:
+            stored = 0.5 * _quadratic(v, sys.M) + 0.5 * _quadratic(x, sys.K)
+            stored = stored - stored[0]
+            balance = EN[:, 3] - stored - EN[:, 0] - EN[:, 1] - EN[:, 2]
+            if sys.n_hysteretic:
+                balance = balance - EN[:, 4]
+            formed.update(stored_J=stored, balance_J=balance)
+        return formed[name]
+
+    return names, make
 
 
 def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> SimulationResult:
     """A :class:`SimulationResult` from a kernel's :class:`~._layout.Trace` of free-node
-    states: the driven nodes' kinematics, every element's force and the energies added.
-    ``UHIST`` holds the controlled inputs at each output time: the actuator forces, then
-    the hysteretic elements' commands."""
+    states: the driven nodes' kinematics, every element's force and the energies added
+    (those two computed where first read: :class:`LazyArrays`).  ``UHIST`` holds the
+    controlled inputs at each output time: the actuator forces, then the hysteretic
+    elements' commands."""
     nu = len(sys.actuators)
     commands = {n: UHIST[:, nu + k].copy() for k, n in enumerate(sys.hysteretic)
                 if isinstance(sys.network.elements[n], Hysteretic)}
     UHIST = UHIST[:, :nu]
     PHI, MODES = sys.split(trace.phi, trace.mode, BOUNDS)
-    EN = trace.energy
     xd, vd, ad = _driven_kinematics(sys, t)
     x = np.hstack([trace.x, xd])
     v = np.hstack([trace.v, vd])
@@ -240,22 +350,11 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
         return r
 
     status = _status(counters[2])
-    forces = {}
-    with np.errstate(over="ignore", invalid="ignore"):  # (overflow is checked below)
-        _element_forces(sys, forces, x, v, a, PHI, UHIST, trace.hforce, rel)
-        stored = 0.5 * _quadratic(v, sys.M) + 0.5 * _quadratic(x, sys.K)
-        stored = stored - stored[0]
-        energy = {
-            "damping_J": EN[:, 0].copy(),
-            "friction_J": EN[:, 1].copy(),
-            "actuators_J": EN[:, 2].copy(),
-            "input_J": EN[:, 3].copy(),
-            "stored_J": stored,
-        }
-        energy["balance_J"] = energy["input_J"] - stored - EN[:, 0] - EN[:, 1] - EN[:, 2]
-        if sys.n_hysteretic:  # (the channel exists only with state elements)
-            energy["hysteretic_J"] = EN[:, 4].copy()
-            energy["balance_J"] = energy["balance_J"] - EN[:, 4]
+    elements = sys.network.elements
+    forces = LazyArrays(
+        [n for n, el in elements.items() if isinstance(el, _FORCE_KINDS)],
+        lambda n: _element_force(sys, elements[n], x, v, a, PHI, UHIST, trace.hforce, rel))
+    energy = LazyArrays(*_energies(sys, trace.energy, x, v))
     # an overflow past the kernel (which stops on a non-finite state): a motion beyond
     # OVERFLOW.  Below it the forces (parameters x motion) and energies (their squares)
     # stay finite, so the motion alone is checked (NaN fails the comparison too)
@@ -267,7 +366,8 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
         modes=MODES.astype(np.int8), bounds=BOUNDS, energy=energy,
         n_events=int(counters[0]), n_steps=int(counters[1]), status=status,
         wall_time=wall, system=sys,
-        controller_log={k: np.asarray(v) for k, v in (log or {}).items()},
+        controller_log=(log if isinstance(log, LazyArrays) else
+                        {k: np.asarray(v) for k, v in (log or {}).items()}),
         commands=commands,
     )
 
