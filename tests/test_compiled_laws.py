@@ -241,3 +241,46 @@ def test_batch_falls_back_to_single_runs_where_laws_differ():
         _assert_same(simulate(n, duration=1.0, controller=c), b)
     with pytest.raises(InerterValueError, match="3 controllers for 2 runs"):
         simulate_batch(nets, duration=1.0, controller=ctl + ctl[:1])
+
+
+def test_a_batch_reduces_each_run_in_the_thread_that_ran_it():
+    """`reduce` (one function, or one per run) replaces each run's result by its value,
+    taken in the thread that ran the run as it ends: the very value of the function on
+    the batch's own result, on the compiled path and on the general one.  `run_rides`
+    passes it a RideResult (``reduce=RideResult.metrics``: the metrics, no series)."""
+    import threading
+
+    from inerter.engine.core import simulate_batch
+
+    car, nets = _ride_nets([8, 9, 10], duration=3.0)
+    ctl = ride.make_controller("skyhook", car)
+    full = simulate_batch(nets, duration=3.0, controller=ctl)
+    threads = []
+
+    def peak(r):
+        threads.append(threading.current_thread().name)
+        return float(np.max(np.abs(r.node("body")[2])))
+
+    got = simulate_batch(nets, duration=3.0, controller=ctl, reduce=peak)
+    assert got == [peak(r) for r in full] and len(threads) == 6
+    import numba
+
+    from inerter._threads import _cores
+
+    if min(numba.get_num_threads(), _cores()) >= 2:  # (one core: the runs in turn)
+        assert all(n.startswith("inerter") for n in threads[:3])  # (the runs' threads)
+    per_run = simulate_batch(nets, duration=3.0, controller=ctl,
+                             reduce=[lambda r, k=k: (k, r.n_events) for k in range(3)])
+    assert per_run == [(k, r.n_events) for k, r in enumerate(full)]
+    mixed = [ctl, ride.make_controller("groundhook", car), ctl]  # (the general path)
+    assert simulate_batch(nets, duration=3.0, controller=mixed, reduce=peak) == [
+        peak(simulate(n, duration=3.0, controller=c)) for n, c in zip(nets, mixed)]
+    with pytest.raises(InerterValueError, match="2 functions for 3 runs"):
+        simulate_batch(nets, duration=3.0, reduce=[peak, peak])
+    rides = [{"car": car, "seed": s} for s in (8, 9)]
+    metrics = ride.run_rides(rides, controller="skyhook", duration=3.0,
+                             reduce=ride.RideResult.metrics)
+    assert metrics == [r.metrics() for r in ride.run_rides(rides, controller="skyhook",
+                                                           duration=3.0)]
+    assert metrics[0] == ride.run_ride(car, controller="skyhook", seed=8,
+                                       duration=3.0).metrics()

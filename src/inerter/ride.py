@@ -307,7 +307,8 @@ def run_ride(car: QuarterCar | None = None, *, controller: str = "passive", road
 
 
 def run_rides(rides, *, controller: str = "passive", road_class: str = "C",
-              duration: float = 60.0, dt: float = 1e-3, transient: float = 2.0) -> list:
+              duration: float = 60.0, dt: float = 1e-3, transient: float = 2.0,
+              reduce=None) -> list:
     """Many rides in one compiled call: all side by side on every core, each result the
     very :func:`run_ride` of its arguments (bitwise: the same compiled runs).
 
@@ -317,7 +318,10 @@ def run_rides(rides, *, controller: str = "passive", road_class: str = "C",
     :class:`RideResult` of each, in order; a failed run has a failed ``status``.
 
     ``run_rides([{"seed": s} for s in range(1, 201)], controller="skyhook")`` is a
-    controller's comfort over 200 roads.
+    controller's comfort over 200 roads.  ``reduce``: a function of a
+    :class:`RideResult` returned in its place, called as each ride ends
+    (:func:`~inerter.engine.core.simulate_batch`'s): ``reduce=RideResult.metrics`` keeps
+    the metrics and none of the time series.
     """
     from .engine.core import simulate_batch
 
@@ -333,6 +337,11 @@ def run_rides(rides, *, controller: str = "passive", road_class: str = "C",
     if not cases:
         return []
     cars, nets, ctrls = (list(c) for c in zip(*cases))
-    res = simulate_batch(nets, duration=duration, dt=dt,
-                         controller=None if ctrls[0] is None else ctrls)
-    return [RideResult(c, controller, r, transient) for c, r in zip(cars, res)]
+    then = reduce or (lambda ride: ride)
+
+    def ride_of(car):
+        return lambda r: then(RideResult(car, controller, r, transient))
+
+    return simulate_batch(nets, duration=duration, dt=dt,
+                          controller=None if ctrls[0] is None else ctrls,
+                          reduce=[ride_of(c) for c in cars])

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._errors import InerterValueError
-from ._threads import map_threads
 
 __all__ = ["Option", "SweepSystem", "resolve", "system", "systems"]
 
@@ -144,6 +143,13 @@ def check_ride(spec) -> None:
                                 "a ride's metrics leave out its first 2 s.")
 
 
+def _ride_row(r):
+    """A ride's status, events and metrics (None where it failed): all a row keeps, taken
+    in the thread that ran the ride as it ends."""
+    res = r.result
+    return int(res.status), res.n_events, None if res.status.failed else r.metrics()
+
+
 def run_ride_rows(spec, rows, seeds, n) -> dict:
     """The ride metrics of each row (:func:`inerter.ride.run_rides`, in batches of
     :data:`RIDE_BATCH`)."""
@@ -157,13 +163,12 @@ def run_ride_rows(spec, rows, seeds, n) -> dict:
                   "speed": float(_value(spec, rows, "speed", k)),
                   **{law: float(_value(spec, rows, law, k)) for law in _RIDE_LAW}}
                  for k in ks]
-        res = run_rides(rides, controller=_value(spec, rows, "controller", 0),
+        got = run_rides(rides, controller=_value(spec, rows, "controller", 0),
                         road_class=_value(spec, rows, "road_class", 0), duration=spec.duration,
-                        dt=spec.dt)
-        metrics = map_threads(lambda r: None if r.result.status.failed else r.metrics(), res)
-        for k, r, mk in zip(ks, res, metrics):
-            out["stick_slip_events"][k] = r.result.n_events  # (a failed run's too)
-            _put(out, k, int(r.result.status), mk)
+                        dt=spec.dt, reduce=_ride_row)
+        for k, (status, n_events, mk) in zip(ks, got):
+            out["stick_slip_events"][k] = n_events  # (a failed run's too)
+            _put(out, k, status, mk)
     return _typed(out)
 
 

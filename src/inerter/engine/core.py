@@ -283,7 +283,8 @@ def simulate_batch(
     method: str | None = None,
     t0: float = 0.0,
     controller=None,
-) -> list[SimulationResult]:
+    reduce=None,
+) -> list:
     """Run many networks of one structure in one compiled, multi-threaded call.
 
     All ``systems`` must have the same nodes, elements and source kinds (only parameter
@@ -296,6 +297,12 @@ def simulate_batch(
     inside the kernel (exact or Runge-Kutta), all runs side by side on every core, and
     each result is then bitwise its :func:`simulate` run (``controller_path="auto"``);
     other controllers run one :func:`simulate` after another.
+
+    ``reduce``: a function of a run's :class:`SimulationResult` whose value is returned in
+    its place (a run's metrics, say), or a sequence of them (one per run), called in the
+    thread that ran the run as soon as it ends: one run's reduction overlaps the others'
+    compiled loops, and no run's time series outlives its reduction.  (Called with a
+    failed run's result too.)
 
     Examples
     --------
@@ -331,8 +338,16 @@ def simulate_batch(
             raise InerterValueError(f"`systems[{k}]`: {why}")
     # passive or not, the runs go through the compiled control loop (a passive one with
     # no law): one kernel for both
+    nb = packed.n_runs
+    reduce = (list(reduce) if isinstance(reduce, (list, tuple)) else [reduce or _same] * nb)
+    if len(reduce) != nb:
+        raise InerterValueError(f"`reduce`: {len(reduce)} functions for {nb} runs.")
     return _controlled_batch(packed, controller, solver_, n_out, h, dt, substeps, t0,
-                             duration)
+                             duration, reduce)
+
+
+def _same(result):
+    return result
 
 
 def _batch_arrays(packed, n_out, t0):
@@ -346,7 +361,7 @@ def _batch_arrays(packed, n_out, t0):
 
 
 def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substeps, t0,
-                      duration) -> list[SimulationResult]:
+                      duration, reduce) -> list:
     """:func:`simulate_batch` under controllers, or none (see there)."""
     nb = packed.n_runs
     ctrls = (list(controller) if isinstance(controller, (list, tuple)) else [controller] * nb)
@@ -362,9 +377,9 @@ def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substep
         and law.params.shape == first.params.shape and np.array_equal(law.index, first.index)
         for law in laws)
     if run is None or not same:  # the general path: one run after another
-        return [simulate(s, duration=duration, dt=dt, substeps=substeps, solver=solver_,
-                         t0=t0, controller=c, raise_on_failure=False)
-                for s, c in zip(packed.systems, ctrls)]
+        return [f(simulate(s, duration=duration, dt=dt, substeps=substeps, solver=solver_,
+                           t0=t0, controller=c, raise_on_failure=False))
+                for s, c, f in zip(packed.systems, ctrls, reduce)]
     ref = packed.ref
     n_steps = n_out * substeps
     m = sample_steps(ctrls[0], h, n_steps)
@@ -405,13 +420,13 @@ def _controlled_batch(packed, controller, solver_: Solver, n_out, h, dt, substep
         def run_and_finish(r):
             start = _time.perf_counter()
             each(r, *args)
-            return one(r, _time.perf_counter() - start)
+            return reduce[r](one(r, _time.perf_counter() - start))
 
         return map_threads(run_and_finish, range(nb), workers=numba.get_num_threads())
     start = _time.perf_counter()
     run(*args)
     wall = (_time.perf_counter() - start) / nb
-    return map_threads(lambda r: one(r, wall), range(nb))
+    return map_threads(lambda r: reduce[r](one(r, wall)), range(nb))
 
 
 def steady_cycle(
