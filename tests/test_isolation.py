@@ -324,6 +324,9 @@ def test_run_frames_equals_run_frame_for_mixed_devices_and_record_lengths():
     a, b = kanai_tajimi(duration=4.0, seed=1), kanai_tajimi(duration=5.0, seed=2)
     cases = [(ShearFrame(), a), (ShearFrame(device="sai"), b), (ShearFrame(device="tid"), a),
              (ShearFrame(device="sai", device_storey=2), a), (ShearFrame(device="sai"), a)]
-    for (frame, motion), res in zip(cases, run_frames(cases)):
+    summaries = run_frames(cases, reduce=lambda r: r.summary())  # (each run's, as it ends)
+    for (frame, motion), res, s in zip(cases, run_frames(cases), summaries):
         one = run_frame(frame, motion)
         assert np.array_equal(res.result.x, one.result.x) and np.array_equal(res.time, one.time)
+        assert s.keys() == one.summary().keys() and all(
+            np.array_equal(v, one.summary()[k]) for k, v in s.items())

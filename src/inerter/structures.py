@@ -401,14 +401,16 @@ def _frame_case(frame, motion, duration, dt, substeps):
                                           "t0": float(motion.time[0]), "substeps": substeps}
 
 
-def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
+def run_frames(cases, *, dt: float = 1e-3, controller=None, reduce=None) -> list:
     """Many frames, each under its ground motion (``cases``: ``(frame, motion)`` pairs,
     any storeys, devices and values), side by side on every core; each result is the
     :func:`run_frame` of its pair (the same compiled run).  Pairs of one structure (the
     same storeys and device) whose runs share a grid (motions of one start and length,
     the same substeps) run in one compiled call each: records of different lengths or
     frames with different devices simply make several calls.  ``controller``: one for
-    every run, or one per run."""
+    every run, or one per run.  ``reduce``: a function of a :class:`FrameResult` returned
+    in its place, taken as each run ends (``reduce=FrameResult.summary``: the peaks and
+    r.m.s. values, no series kept; see :func:`~inerter.engine.core.simulate_batch`)."""
     from .engine.core import simulate_batch
     from .engine.packing import structure_key
 
@@ -421,12 +423,18 @@ def run_frames(cases, *, dt: float = 1e-3, controller=None) -> list:
     groups: dict = {}
     for k, (_, kw) in enumerate(runs):
         groups.setdefault((tuple(sorted(kw.items())), structure_key(runs[k][0])), []).append(k)
+    then = reduce or (lambda frame: frame)
+
+    def frame_of(k):
+        return lambda r: then(FrameResult(cases[k][0], cases[k][1], r))
+
     out = [None] * len(cases)
     for (key, _), ks in groups.items():
         law = [ctrls[k] for k in ks] if ctrls[ks[0]] is not None else None
-        res = simulate_batch([runs[k][0] for k in ks], controller=law, **dict(key))
+        res = simulate_batch([runs[k][0] for k in ks], controller=law,
+                             reduce=[frame_of(k) for k in ks], **dict(key))
         for k, r in zip(ks, res):
-            out[k] = FrameResult(cases[k][0], cases[k][1], r)
+            out[k] = r
     return out
 
 

@@ -237,12 +237,19 @@ def run_structure_rows(spec, rows, seeds, n) -> dict:
     for b0 in range(0, n, FRAME_BATCH):
         ks = range(b0, min(n, b0 + FRAME_BATCH))
         cases = [(frame_of(spec, rows, k), _motion(spec, rows, seeds, k)) for k in ks]
-        for k, r in zip(ks, run_frames(cases)):
-            s = None if r.result.status.failed else r.summary()
-            per_storey = s and {f"{key}_{i + 1}": s[key][i] for key in _FRAME_METRICS
-                                for i in range(r.frame.n)}
-            _put(out, k, int(r.result.status), per_storey)
+        for k, (status, per_storey) in zip(ks, run_frames(cases, reduce=_frame_row)):
+            _put(out, k, status, per_storey)
     return _typed(out)
+
+
+def _frame_row(r):
+    """A frame run's status and per-storey metrics (None where it failed), taken in the
+    thread that ran it as it ends."""
+    if r.result.status.failed:
+        return int(r.result.status), None
+    s = r.summary()
+    return int(r.result.status), {f"{key}_{i + 1}": s[key][i] for key in _FRAME_METRICS
+                                  for i in range(r.frame.n)}
 
 
 # ------------------------------------------------------------------ isolate, track
