@@ -1,7 +1,8 @@
 """Batched controlled runs and sweeps of random excitation (issue 19, items 2-4).
 
-    python benchmarks/bench_sweeps.py              # about 5 minutes on a 2-core machine
-    python benchmarks/bench_sweeps.py --quick      # about a minute
+    python benchmarks/bench_sweeps.py              # about 8 minutes on a 2-core machine
+    python benchmarks/bench_sweeps.py --quick      # about 2 minutes
+    python benchmarks/bench_sweeps.py --repeats 5  # more rounds of the rides' three ways
 
 Rows, side by side in this process (the numba cache warm: compile times are
 ``bench_control.py``'s and ``bench_startup.py``'s):
@@ -35,6 +36,9 @@ from bench_control import _time  # noqa: E402 (the same timer as the single-run 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer rides and records")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="rounds of the three ways of running the rides, taken in turn (each "
+                         "way's best round is printed: a slow spell falls on all three)")
     args = ap.parse_args(argv)
     import numpy as np
 
@@ -55,25 +59,27 @@ def main(argv=None):
         run_ride(controller="skyhook", duration=3.0)
         spec = SweepSpec(system="ride", fixed={"controller": "skyhook"},
                          seeds=f"1:{n_rides}", duration=T)
-        t_batch, df = _time(lambda: run_sweep(spec, tmp / "rides.csv"))
-        per_batch = t_batch / n_rides
-        t_loop, rides = _time(lambda: [run_ride(controller="skyhook", seed=s, duration=T)
-                                       .metrics() for s in range(1, n_single + 1)])
-        per_loop = t_loop / n_single
-        same = all(df["weighted_body_acceleration_rms_m_s2"][k]
-                   == rides[k]["weighted_body_acceleration_rms_m_s2"] for k in range(n_single))
-        procs = []
-        for s in (1, 2):
+        per_batch = per_loop = per_proc = float("inf")
+        same = True
+        for r in range(max(1, args.repeats)):  # (the three ways in turn, each its best)
+            t_batch, df = _time(lambda r=r: run_sweep(spec, tmp / f"rides{r}.csv"))
+            per_batch = min(per_batch, t_batch / n_rides)
+            t_loop, rides = _time(lambda: [run_ride(controller="skyhook", seed=s, duration=T)
+                                           .metrics() for s in range(1, n_single + 1)])
+            per_loop = min(per_loop, t_loop / n_single)
+            same = same and all(df["weighted_body_acceleration_rms_m_s2"][k]
+                                == rides[k]["weighted_body_acceleration_rms_m_s2"]
+                                for k in range(n_single))
+            s = 1 + r % 2
             out = tmp / f"r{s}.json"
             cmd = [sys.executable, "-m", "inerter.cli", "ride", "--controller", "skyhook",
                    "--seed", str(s), "--duration", str(T), "--output", str(out)]
             t, _ = _time(lambda c=cmd: subprocess.run(c, check=True, capture_output=True))
-            procs.append(t)
+            per_proc = min(per_proc, t)
             got = json.loads(out.read_text())["weighted_body_acceleration_rms_m_s2"]
             same = same and got == df["weighted_body_acceleration_rms_m_s2"][s - 1]
-        per_proc = min(procs)
         print(f"\ncontrolled rides (skyhook, class C at 20 m/s, {T:g} s, 1-ms samples), "
-              f"{n_rides} in the sweep:")
+              f"{n_rides} in the sweep, each way's best of {max(1, args.repeats)} rounds:")
         print(f"  {'way':58s} {'s/ride':>8s} {'rides/s':>8s} {'10^4 rides':>11s}")
         for name, per in (("inerter sweep --system ride (batched, every core)", per_batch),
                           ("run_ride one after another, this process", per_loop),
