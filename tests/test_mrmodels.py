@@ -105,36 +105,43 @@ def test_hysteretic_models_equal_an_independent_scipy_integration(model):
     assert err(4) < 5e-5 and err(8) < 5e-6
     if model == "spencer":  # (Dahl's and LuGre's z are slow on this drive)
         assert 16.0 < err(1) / err(2) < 64.0
-    if model == "bouc-wen":  # in closed form: at the reference's own accuracy (1.4e-7 of
-        # the peak, as RK4 at 2048 substeps is) from one step per sample on
+    if model in ("bouc-wen", "dahl"):  # in closed form: at the reference's own accuracy
+        # (1.4e-7 of the peak for Bouc-Wen, as RK4 at 2048 substeps is) from one step per
+        # sample on
         assert err(1) < 3e-7 and abs(err(1) - err(8)) < 1e-9
 
 
-def test_the_closed_form_bouc_wen_is_the_limit_of_runge_kutta():
-    """The Bouc–Wen loop (the Riccati equation in ``∫ẋ dt``, in closed form between the
-    sign changes of ``ẋ`` and ``z``) against the Runge–Kutta loop the other models use,
-    run on the same law: RK4 converges to it at fourth order (measured: 4.8e-8, 3.0e-10
-    of the peak at 64, 512 substeps), on the gentle drive and on Spencer's stiff values
-    at the real record's speeds (0.1 to 0.6 m/s, z through its ceiling); and the closed
-    form gives the same force at any number of substeps (to round-off)."""
+@pytest.mark.parametrize("model", ["bouc-wen", "dahl"])
+def test_the_closed_form_models_are_the_limit_of_runge_kutta(model):
+    """The Bouc–Wen and Dahl loop (in ``∫ẋ dt``, Bouc-Wen's Riccati equation and Dahl's
+    linear one in closed form between the sign changes of ``ẋ`` and ``z``) against the
+    Runge–Kutta loop the other models use, run on the same law: RK4 converges to it at
+    fourth order (Bouc-Wen, measured: 4.8e-8, 3.0e-10 of the peak at 64, 512 substeps),
+    on the gentle drive and on stiff values at the real record's speeds (Bouc-Wen: its
+    optimum's γ and β, z through its ceiling; Dahl: σ = 2e5 1/m, z settling within a few
+    samples); and the closed form gives the same force at any number of substeps (to
+    round-off)."""
     from inerter.mrmodels import _KIND, _hysteretic
 
     t, x, v, volt = _drive()
-    p = np.array(MODELS["bouc-wen"].start)
+    p = np.array(MODELS[model].start)
     stiff = p.copy()
-    stiff[6], stiff[7] = 1.28e7, -1.21e7  # (gamma, beta of the real record's optimum)
+    if model == "bouc-wen":
+        stiff[6], stiff[7] = 1.28e7, -1.21e7  # (gamma, beta of the real record's optimum)
+    else:
+        stiff[6] = 2e5  # (sigma: 1/sigma = 5 um, against 5 mm of motion)
     for q, scale in ((p, 1.0), (stiff, 1.0), (p, 60.0)):
         vv, xx = v * scale, x * scale
-        exact = model_force("bouc-wen", q, t, xx, vv, volt, substeps=1)
+        exact = model_force(model, q, t, xx, vv, volt, substeps=1)
         peak = np.max(np.abs(exact))
-        assert np.max(np.abs(model_force("bouc-wen", q, t, xx, vv, volt, substeps=7)
+        assert np.max(np.abs(model_force(model, q, t, xx, vv, volt, substeps=7)
                              - exact)) < 1e-12 * peak
         errs = []
         for n in (64, 512):
             out, st = np.empty(t.size), np.empty((t.size, 3))
-            _hysteretic(_KIND["bouc-wen"], q, t, xx, vv, volt, n, out, st)
+            _hysteretic(_KIND[model], q, t, xx, vv, volt, n, out, st)
             errs.append(np.max(np.abs(out - exact)) / peak)
-        assert errs[1] < 2e-8 and errs[1] < errs[0] / 30.0, errs
+        assert errs[1] < 2e-8 and (errs[1] < errs[0] / 30.0 or errs[0] < 1e-12), errs
 
 
 def test_bingham_filter_is_exact_for_a_linearly_interpolated_command():

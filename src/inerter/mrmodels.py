@@ -36,10 +36,11 @@ with :meth:`inerter.network.Network.add_hysteretic`.
 ``n`` is 2 (as Spencer et al. fix it).  The drive is interpolated linearly between
 samples (the record's own resolution) and the states are integrated by compiled loops,
 so a fit of the 74 000-sample record costs seconds, not a Python loop per sample.
-Bingham's filter and the Bouc–Wen model are integrated in closed form: along the path
-``ξ = ∫ẋ dt`` Bouc–Wen's ``z`` obeys the Riccati equation ``dz/dξ = A − κ z²`` with
-``κ = γ sgn(ẋ) sgn(z) + β`` constant between the sign changes, which the loop locates
-(:func:`_bouc_wen`).  The other models' states go by fourth-order Runge–Kutta with
+Bingham's filter and the Bouc–Wen and Dahl models are integrated in closed form: along
+the path ``ξ = ∫ẋ dt`` Bouc–Wen's ``z`` obeys the Riccati equation ``dz/dξ = A − κ z²``
+with ``κ = γ sgn(ẋ) sgn(z) + β`` constant between the sign changes, which the loop
+locates, and Dahl's the linear ``dz/dξ = σ (1 − sgn(ẋ) z)`` (:func:`_along_path`).  The
+other models' states go by fourth-order Runge–Kutta with
 ``substeps`` steps per sample, by default as many as the parameters and the record ask
 (:func:`auto_substeps`): Spencer's Bouc–Wen variable is stiff at high velocity (its rate
 reaches ``2 (|β| + |γ|) |ẋ − ẏ| z_max``, 5e4 1/s with Spencer's values at 0.6 m/s), and
@@ -148,8 +149,9 @@ def _bingham_along(p, x, v, st, out):
         out[k] = (fca + fcb * u) * s + (c0a + c0b * u) * v[k] + f0
 
 
-#: the engine's kind code of the Bouc-Wen law (for the force of :func:`_bouc_wen`)
+#: the engine's kind codes of the laws :func:`_along_path` integrates in closed form
 _K_BOUC_WEN = _hy.KINDS["bouc-wen"]
+_K_DAHL = _hy.KINDS["dahl"]
 
 
 @njit(inline="always")
@@ -216,18 +218,35 @@ def _bouc_wen_piece(z, A, gam, bet, dxi):
     return _riccati(z, A, gam * sw * sz + bet, dxi)
 
 
+@njit(linked=True)
+def _dahl_piece(z, sig, dxi):
+    """Dahl's ``z`` over a path ``dxi`` along which ``ẋ`` keeps its sign ``s``: ``dz/dξ =
+    σ (1 − s z)``, so ``z`` relaxes to ``s`` as ``exp(−σ |dxi|)``, exact (``expm1``: no
+    cancellation over a short piece)."""
+    if dxi == 0.0:
+        return z
+    s = 1.0 if dxi > 0.0 else -1.0
+    return z + (z - s) * math.expm1(-sig * abs(dxi))
+
+
+@njit(inline="always")
+def _piece(kind, p, z, dxi):
+    """The closed-form ``z`` of ``kind`` (Bouc–Wen or Dahl) over a path ``dxi`` of one
+    sign of ``ẋ``."""
+    if kind == _K_DAHL:
+        return _dahl_piece(z, p[6], dxi)
+    return _bouc_wen_piece(z, p[8], p[6], p[7], dxi)
+
+
 @njit(nogil=True)
-def _bouc_wen(p, t, x, v, volt, n_sub, out, st):
-    """Bouc–Wen (``n = 2``) exactly for the drive linear between samples: the filter in
-    closed form (:func:`_filtered`, as Bingham's), ``y = ∫ẋ``, and ``z`` along the path ``∫ẋ dt``
-    by :func:`_bouc_wen_piece`, each of the ``n_sub`` substeps split where ``ẋ`` changes
-    sign.  No step limit: the equation's stiffness at high velocity costs nothing (RK4
-    needed 114 substeps per sample on the real record's optimum), and any ``n_sub`` gives
-    the same states to round-off."""
-    gam = p[6]
-    bet = p[7]
-    A = p[8]
-    eta = p[9]
+def _along_path(kind, p, t, x, v, volt, n_sub, out, st):
+    """Bouc–Wen (``n = 2``) or Dahl exactly for the drive linear between samples: the
+    filter in closed form (:func:`_filtered`, as Bingham's), ``y = ∫ẋ``, and ``z`` along
+    the path ``∫ẋ dt`` by :func:`_piece`, each of the ``n_sub`` substeps split where
+    ``ẋ`` changes sign.  No step limit: the equation's stiffness at high velocity costs
+    nothing (RK4 needed 114 substeps per sample on the real record's Bouc–Wen optimum),
+    and any ``n_sub`` gives the same states to round-off."""
+    eta = _hy.eta_of(kind, p, 0)
     u = volt[0]
     y = x[0]
     z = 0.0
@@ -243,17 +262,17 @@ def _bouc_wen(p, t, x, v, volt, n_sub, out, st):
                     th = wa / (wa - wb)
                     d1 = 0.5 * wa * th * h
                     d2 = 0.5 * wb * (1.0 - th) * h
-                    z = _bouc_wen_piece(z, A, gam, bet, d1)
-                    z = _bouc_wen_piece(z, A, gam, bet, d2)
+                    z = _piece(kind, p, z, d1)
+                    z = _piece(kind, p, z, d2)
                     y += d1 + d2
                 else:
                     d = 0.5 * (wa + wb) * h
-                    z = _bouc_wen_piece(z, A, gam, bet, d)
+                    z = _piece(kind, p, z, d)
                     y += d
         st[k, 0] = u
         st[k, 1] = y
         st[k, 2] = z
-    _force_along(_K_BOUC_WEN, p, x, v, st, out)
+    _force_along(kind, p, x, v, st, out)
 
 
 # the state models' kinds (the order of their parameters: MODELS); their laws are the
@@ -342,8 +361,8 @@ def _evaluate(spec: _Model, p, t, x, v, c, n_sub: int, states=None) -> np.ndarra
     st = np.empty((t.size, 3)) if states is None else states
     if spec.name == "bingham":
         _bingham(p, t, x, v, c, n_sub, out, st)
-    elif spec.name == "bouc-wen":
-        _bouc_wen(p, t, x, v, c, n_sub, out, st)
+    elif spec.name in _EXACT:  # (Bouc-Wen, Dahl)
+        _along_path(_KIND[spec.name], p, t, x, v, c, n_sub, out, st)
     else:
         _hysteretic(_KIND[spec.name], p, t, x, v, c, n_sub, out, st)
     if not np.all(np.isfinite(out)):
@@ -380,7 +399,7 @@ def auto_substeps(model: str, params, time, velocity, voltage=None, *,
     the rate bounded by ``2 (|β| + |γ|) max|ẋ| z_max`` (``z_max = sqrt(A / (β + γ))``,
     the Bouc–Wen variable's ceiling), the Spencer coupling ``A α_max / (c0 + c1)`` and
     ``k0 / (c0 + c1)``, and the filter's ``η``.  Bingham and Bouc–Wen need 1 (their
-    states are integrated in closed form: :func:`_bingham`, :func:`_bouc_wen`)."""
+    states are integrated in closed form: :func:`_bingham`, :func:`_along_path`)."""
     spec = _spec(model)
     if spec.name in _EXACT:
         return 1
@@ -402,7 +421,7 @@ def _drive_extent(time, velocity, voltage) -> tuple:
 
 
 #: the models whose states the loops integrate in closed form: one step per sample
-_EXACT = ("bingham", "bouc-wen")
+_EXACT = ("bingham", "bouc-wen", "dahl")
 
 
 def _substeps(spec: _Model, p: np.ndarray, h: float, vmax: float, umax: float,
@@ -577,7 +596,7 @@ def fit_model(model: str, record, *, train: slice | None = None,
     standard errors.  On the first 8 s of the real record (60 % train) this reaches the
     same optima as the search over every parameter, to four digits of NRMSE, 1.4–9
     times sooner (Dahl 6.1 → 0.7 s, Bouc–Wen 25 → 7.4 s, LuGre 63 → 17 s, Spencer 21 →
-    15 s; Bouc–Wen then 0.8 s with its ``z`` in closed form, :func:`_bouc_wen`).
+    15 s; Bouc–Wen then 0.8 s with its ``z`` in closed form, :func:`_along_path`).
 
     Each evaluation is held to ``max_substeps`` Runge–Kutta steps per sample (default
     eight times what the start needs, at least 256; with ``substeps`` given, that many):
