@@ -80,6 +80,19 @@ def _meas(c, X, nf, nd):
     return nd[c - nf]
 
 
+@njit(inline="always")
+def _reads_driven(kind, li, nf):
+    """Whether the law reads a driven coordinate (a coordinate index ``>= nf``); only then
+    are the sources evaluated at its sample (a quarter car's skyhook, groundhook and
+    hybrid laws read the body and the wheel, free nodes both)."""
+    if kind == LAW_CLIPPED_VOLTAGE:
+        for q in range((li.shape[0] - 1) // 2):
+            if li[1 + 2 * q] >= nf:
+                return True
+        return False
+    return li[LI_END_I] >= nf or li[LI_END_J] >= nf or li[LI_ROAD] >= nf
+
+
 @njit(linked=True)
 def sample(kind, lp, li, t, probe, src_kind, src_par, table, xd, vd, ad, bounds, uforce,
            nu, group_of, kb, LOG, s_log):
@@ -92,8 +105,9 @@ def sample(kind, lp, li, t, probe, src_kind, src_par, table, xd, vd, ad, bounds,
     x = probe.x
     v = probe.v
     a = probe.a
-    for k in range(xd.shape[0]):
-        xd[k], vd[k], ad[k] = _src_eval(src_kind[k], src_par, k * N_SRC_PAR, table, 0, t)
+    if _reads_driven(kind, li, nf):
+        for k in range(xd.shape[0]):
+            xd[k], vd[k], ad[k] = _src_eval(src_kind[k], src_par, k * N_SRC_PAR, table, 0, t)
     bad = -1
     if kind == LAW_CLIPPED_VOLTAGE:
         n = lp.shape[0] - 1
