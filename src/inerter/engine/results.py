@@ -351,9 +351,10 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
 
     status = _status(counters[2])
     elements = sys.network.elements
+    HF = trace.hforce  # (the entries keep what they read, not the whole trace)
     forces = LazyArrays(
         [n for n, el in elements.items() if isinstance(el, _FORCE_KINDS)],
-        lambda n: _element_force(sys, elements[n], x, v, a, PHI, UHIST, trace.hforce, rel))
+        lambda n: _element_force(sys, elements[n], x, v, a, PHI, UHIST, HF, rel))
     energy = LazyArrays(*_energies(sys, trace.energy, x, v))
     # an overflow past the kernel (which stops on a non-finite state): a motion beyond
     # OVERFLOW.  Below it the forces (parameters x motion) and energies (their squares)
