@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from inerter import InerterValueError, ride, structures, systems
+from inerter import InerterTypeError, InerterValueError, ride, structures, systems
 from inerter.controllers import (
     ClippedVoltage,
     Hybrid,
@@ -277,6 +277,8 @@ def test_a_batch_reduces_each_run_in_the_thread_that_ran_it():
         peak(simulate(n, duration=3.0, controller=c)) for n, c in zip(nets, mixed)]
     with pytest.raises(InerterValueError, match="2 functions for 3 runs"):
         simulate_batch(nets, duration=3.0, reduce=[peak, peak])
+    with pytest.raises(InerterTypeError, match="`reduce` must be a function"):
+        simulate_batch(nets, duration=3.0, reduce=[peak, "peak", peak])
     rides = [{"car": car, "seed": s} for s in (8, 9)]
     metrics = ride.run_rides(rides, controller="skyhook", duration=3.0,
                              reduce=ride.RideResult.metrics)

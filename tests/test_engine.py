@@ -130,6 +130,17 @@ def test_a_results_forces_and_energies_are_formed_where_read_and_read_as_dicts()
                   copy.copy(r.forces), r.forces.copy()):
         assert type(other) is dict and list(other) == list(r.forces)
         assert all(np.array_equal(other[k], r.forces[k]) for k in other)
+    a_, b_ = LazyArrays(["k"], lambda n: 1.0), LazyArrays(["k"], lambda n: 2.0)
+    assert a_ != b_ and not a_ == b_ and a_ == {"k": 1.0} and a_ != {"k": 2.0}
+    assert a_._make is None  # (its one entry formed: the maker let go)
+    with pytest.raises(KeyError):
+        LazyArrays([], lambda n: 0.0).popitem()
+    import dataclasses
+
+    assert dataclasses.asdict(simulate(rig_net(), duration=0.1))["forces"].keys() == {
+        "b", "mr", "ks", "cs"}
+    with pytest.raises(ValueError, match="read-only"):  # (the forces are formed from it)
+        r.x[0, 0] = 1.0
     ride = run_ride(controller="skyhook", duration=3.0)
     ride.metrics()
     formed = {k for k in ride.result.forces

@@ -398,7 +398,7 @@ def auto_substeps(model: str, params, time, velocity, voltage=None, *,
     asks for 4e-5 of the peak, 48 give 3e-6):
     the rate bounded by ``2 (|β| + |γ|) max|ẋ| z_max`` (``z_max = sqrt(A / (β + γ))``,
     the Bouc–Wen variable's ceiling), the Spencer coupling ``A α_max / (c0 + c1)`` and
-    ``k0 / (c0 + c1)``, and the filter's ``η``.  Bingham and Bouc–Wen need 1 (their
+    ``k0 / (c0 + c1)``, and the filter's ``η``.  Bingham, Bouc–Wen and Dahl need 1 (their
     states are integrated in closed form: :func:`_bingham`, :func:`_along_path`)."""
     spec = _spec(model)
     if spec.name in _EXACT:

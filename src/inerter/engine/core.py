@@ -13,7 +13,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .._errors import InerterValueError, SimulationError
+from .._errors import InerterTypeError, InerterValueError, SimulationError
 from ..network import GROUND, Network
 from .._limits import check_nyquist, check_steps, check_trace
 from .._threads import map_threads
@@ -339,9 +339,13 @@ def simulate_batch(
     # passive or not, the runs go through the compiled control loop (a passive one with
     # no law): one kernel for both
     nb = packed.n_runs
-    reduce = (list(reduce) if isinstance(reduce, (list, tuple)) else [reduce or _same] * nb)
+    reduce = ([_same] * nb if reduce is None else [reduce] * nb if callable(reduce)
+              else list(reduce))
     if len(reduce) != nb:
         raise InerterValueError(f"`reduce`: {len(reduce)} functions for {nb} runs.")
+    if not all(callable(f) for f in reduce):
+        raise InerterTypeError("`reduce` must be a function of a run's result, or one "
+                               "per run.")
     return _controlled_batch(packed, controller, solver_, n_out, h, dt, substeps, t0,
                              duration, reduce)
 

@@ -64,7 +64,9 @@ class SimulationResult:
     coords : tuple of str
         Node names, the columns of ``x``, ``v``, ``a``.
     x, v, a : ndarray (n, ncoords)
-        Node displacements [m], velocities [m/s], accelerations [m/s²].
+        Node displacements [m], velocities [m/s], accelerations [m/s²].  Read-only (as
+        ``time``): the forces and energies are formed from them where first read, so a
+        change in place would change those; ``result.x.copy()`` to work on.
     forces : dict of ndarray
         Every element's tension [N] (force on its ``j`` node; see :mod:`inerter.network`),
         each formed where first read (a :class:`LazyArrays`; ``dict(result.forces)`` is
@@ -212,12 +214,19 @@ class LazyArrays(dict):
     Everything that reads an entry forms it: indexing, ``get``, ``values``, ``items``,
     iteration with ``dict(...)``, ``{**d}``, ``pandas.DataFrame(d)``, ``json``, ``==``,
     ``repr`` and pickling (pickled, it *is* the plain dict).  Membership, ``len`` and the
-    keys need no entry formed.  ``make(name)`` forms one; thread-safe."""
+    keys need no entry formed.  ``make(name)`` forms one (thread-safe); once every entry
+    is formed, ``make`` (and what it holds) is let go.  Without ``make`` it is a plain
+    dict of ``names`` (a mapping or pairs), as ``dict(...)`` would build it."""
 
-    __slots__ = ("_make", "_lock")
+    __slots__ = ("_make", "_lock", "_pending")
 
-    def __init__(self, names, make):
-        super().__init__(dict.fromkeys(names, _PENDING))
+    def __init__(self, names=(), make=None):
+        if make is None:  # (a plain dict: dataclasses.asdict and fromkeys build one so)
+            super().__init__(names)
+            self._pending = 0
+        else:
+            super().__init__(dict.fromkeys(names, _PENDING))
+            self._pending = len(self)
         self._make = make
         self._lock = threading.Lock()
 
@@ -231,7 +240,16 @@ class LazyArrays(dict):
                 with np.errstate(over="ignore", invalid="ignore"):  # (checked by finish)
                     value = self._make(name)
                 dict.__setitem__(self, name, value)
+                self._pending -= 1
+                if self._pending <= 0:
+                    self._make = None
         return value
+
+    def __setitem__(self, name, value):
+        with self._lock:
+            if dict.get(self, name, None) is _PENDING:
+                self._pending -= 1
+            dict.__setitem__(self, name, value)
 
     def _formed(self) -> dict:
         return {name: self[name] for name in dict.keys(self)}
@@ -251,12 +269,18 @@ class LazyArrays(dict):
     def copy(self) -> dict:
         return self._formed()
 
-    def pop(self, name, *default):
-        value = self[name] if name in self or not default else default[0]
-        dict.pop(self, name, None)
-        return value
+    def pop(self, name, default=_PENDING):
+        if name in self:
+            value = self[name]
+            dict.pop(self, name)
+            return value
+        if default is _PENDING:
+            raise KeyError(name)
+        return default
 
     def popitem(self):
+        if not len(self):
+            raise KeyError("popitem(): dictionary is empty")
         name = next(reversed(dict.keys(self)))
         return name, self.pop(name)
 
@@ -271,6 +295,10 @@ class LazyArrays(dict):
             other = other._formed()
         return self._formed() == other if isinstance(other, dict) else NotImplemented
 
+    def __ne__(self, other):
+        eq = self.__eq__(other)
+        return eq if eq is NotImplemented else not eq
+
     __hash__ = None
 
     def __repr__(self):
@@ -281,7 +309,7 @@ class LazyArrays(dict):
 
 
 def _element_force(sys, el, x, v, a, PHI, UHIST, HF, rel):
-    """One element's tension [N] (see :func:`_force_names`)."""
+    """One element's tension [N] (an entry of :attr:`SimulationResult.forces`)."""
     if isinstance(el, Spring):
         return el.k * rel(x, el)
     if isinstance(el, Damper):
@@ -339,6 +367,8 @@ def finish(sys, t, trace, BOUNDS, UHIST, counters, wall, log=None) -> Simulation
     x = np.hstack([trace.x, xd])
     v = np.hstack([trace.v, vd])
     a = np.hstack([trace.a, ad])
+    for arr in (t, x, v, a):  # (the forces and energies are formed from them when read)
+        arr.flags.writeable = False
     index = {n: k for k, n in enumerate(sys.coords)}
 
     def rel(arr, el):
