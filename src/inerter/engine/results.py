@@ -82,8 +82,9 @@ class SimulationResult:
         ``friction_J``, ``actuators_J`` (absorbed), ``input_J`` (work of the sources),
         ``hysteretic_J`` (where the network has hysteretic or backlash elements: the
         work they absorbed, what they dissipated plus what their springs and internal
-        states hold), ``stored_J`` (kinetic + inertance + spring energy, minus its initial value) and
-        ``balance_J`` (input − stored − absorbed: zero up to integration error).
+        states hold), ``stored_J`` (kinetic + inertance + spring energy, minus its
+        initial value) and ``balance_J`` (input − stored − absorbed: zero up to
+        integration error).
     n_events, n_steps : int
         Mode switches located; steps taken (whole steps plus the pieces of steps
         split by events).
