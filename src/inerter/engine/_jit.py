@@ -372,6 +372,71 @@ if JIT_ENABLED:
 
     _serialise_cache_files()
 
+    def _share_inlined_scopes():
+        """Copy an inlined function's IR in linear time, not quadratic.
+
+        To inline a function marked ``inline="always"``, numba's ``InlineWorker.inline_ir``
+        copies the callee's IR twice, block by block, each block with ``copy.deepcopy``
+        and a fresh memo.  Every block refers to the function's one ``Scope``, and the
+        scope to every variable of the function, so each block's copy copied all the
+        variables again: blocks times variables.  The exact kernel's inlined loop
+        (``_run`` twice in ``carry_segment``, that in ``run_exact``, and the law's
+        ``sample``) spent about 8.5 s of its first compile in those copies (numba issues
+        #8989, #9204).  Here the blocks of one ``inline_ir`` call share one copy of
+        their scope: what numba's copies would be if the scope was copied once.  The
+        copies are equal and ``inline_ir`` points every inlined block at the caller's
+        scope at its end, so nothing changes but the time: ``run_exact``'s LLVM module is
+        the same text, byte for byte (``PYTHONHASHSEED`` fixed), with or without this.
+        Where numba's internals differ from these (another version), nothing is changed.
+        """
+        import copy
+        import types
+
+        try:
+            from numba.core import inline_closurecall as ic
+            from numba.core import ir
+        except ImportError:  # pragma: no cover - another numba
+            return
+        worker = getattr(ic, "InlineWorker", None)
+        if (getattr(ic, "copy", None) is not copy or worker is None
+                or not hasattr(worker, "inline_ir") or not hasattr(ir, "Block")):
+            return  # (another numba, or already done: a reload of this module)
+
+        class SharedScopes(types.ModuleType):
+            """``copy`` as ``inline_closurecall`` sees it: a block copied while
+            ``scopes`` is a dict shares its scope's copy with the blocks copied before."""
+
+            scopes = None
+
+            def __getattr__(self, name):
+                return getattr(copy, name)
+
+            def deepcopy(self, x, memo=None):
+                scopes = self.scopes
+                if memo is not None or scopes is None or not isinstance(x, ir.Block):
+                    return copy.deepcopy(x, memo)
+                key = id(x.scope)  # (the original scope lives as long as its blocks)
+                memo = {key: scopes[key]} if key in scopes else {}
+                out = copy.deepcopy(x, memo)
+                scopes.setdefault(key, out.scope)
+                return out
+
+        shim = SharedScopes("copy")
+        inline_ir = worker.inline_ir
+
+        def shared_inline_ir(self, *args, **kwargs):
+            outer, shim.scopes = shim.scopes, {}
+            try:
+                return inline_ir(self, *args, **kwargs)
+            finally:
+                shim.scopes = outer
+
+        shared_inline_ir._inerter_original = inline_ir
+        worker.inline_ir = shared_inline_ir
+        ic.copy = shim
+
+    _share_inlined_scopes()
+
     from numba.core import cgutils as _cgutils
     from numba.core.extending import intrinsic as _intrinsic
 
