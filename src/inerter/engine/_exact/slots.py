@@ -254,8 +254,16 @@ def _build_slot(l, code, s, ws):
     # the step's propagator and its Gauss-Legendre nodes' from one series
     FN = np.zeros((N_GL + 1, na, na))
     expm_many(A, na, h, TAUS, FN)
-    propagator[l, s] = FN[N_GL]
-    ws.node_prop[l, s] = FN[:N_GL]
+    # (copied element by element: an array assigned to a slice compiles numba's
+    # shape-mismatch message, its string formatting and joins, about 4 s of the exact
+    # chain's first compile for a check these shapes never fail)
+    P = propagator[l, s]
+    NP = ws.node_prop[l, s]
+    for i in range(na):
+        for c in range(na):
+            P[i, c] = FN[N_GL, i, c]
+            for q in range(N_GL):
+                NP[q, i, c] = FN[q, i, c]
     power_forms_of(l, s, ws, s < 0)  # False, as a variable: one specialisation (numba
     # compiles a function again for each literal argument it is called with)
     has_forms[l, s] = 0
