@@ -246,9 +246,11 @@ def test_a_parallel_kernels_loop_body_is_marked_only_where_asked(monkeypatch):
         assert not getattr(lib, "_inerter_linked", False)
     assert outs[0] == outs[1]
     marked_runs, users_runs = seen
-    bodies = [k for k in marked_runs if k.startswith("__numba_parfor_gufunc_")]
-    assert bodies and all(marked_runs[k] == ["cheap"] for k in bodies)
-    assert marked_runs["parallelgufuncwrapper"] == ["cheap"]
+    # the marked kernel's body and numba's wrappers around it are IR its own module links
+    # in: no module pipeline and no machine code of their own
+    assert not [k for k in marked_runs if k.startswith("__numba_parfor_gufunc_")]
+    assert "parallelgufuncwrapper" not in marked_runs
+    assert not [k for k in marked_runs if "_GufuncWrapper" in k]
     kernel = marked_runs[next(iter(marked.overloads.values())).library.name]
     assert kernel and kernel.count("full") == kernel.count("cheap")  # itself: as numba
     bodies = [k for k in users_runs if k.startswith("__numba_parfor_gufunc_")]

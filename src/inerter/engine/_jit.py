@@ -31,8 +31,9 @@ if JIT_ENABLED:
         built from runtime values: those read the function's numba environment, which
         is set only for the code Python calls (numba reports "missing Environment").
         ``linked="body"`` marks a ``parallel=True`` kernel whose loop body (and numba's
-        wrapper around it) gets that one pipeline (their machine code is made as numba
-        makes it), the kernel itself compiled as numba does."""
+        two wrappers around it) are IR the kernel's own module links in, with no module
+        pipeline or machine code of their own (:func:`_defer_machine_code`), the kernel
+        itself compiled as numba does."""
         kwargs.setdefault("cache", True)
         if linked is True and args and not callable(args[0]):
             linked = False  # (explicit signatures: numba then refuses to compile more, and
@@ -40,6 +41,15 @@ if JIT_ENABLED:
         if linked and _Compilers is not None:
             kwargs.setdefault("pipeline_class", _Compilers[linked == "body"])
         return _numba.njit(*args, **kwargs)
+
+    _IN_BODY = [0]
+
+    def _is_body_library(name):
+        """Whether a library made while a ``linked="body"`` kernel is lowered is its loop
+        body's or numba's wrappers around it (the gufunc, its ufunc wrapper, the parallel
+        launcher)."""
+        return (name == "parallelgufuncwrapper" or name.startswith("__numba_parfor_gufunc_")
+                or name.startswith("<numba.np.ufunc.wrappers._GufuncWrapper object"))
 
     def _optimise_once():
         """Compile the engine's inner kernels with one LLVM module pipeline, not two.
@@ -51,9 +61,9 @@ if JIT_ENABLED:
         optimised ``2k`` times, and the exact kernel's chain (``run_exact`` ->
         ``segment_body`` -> ``_run`` -> ``interval`` -> ``resolve`` -> ``slot`` -> ...)
         spent most of its first compile there.  A function compiled with
-        ``njit(linked=True)`` gets the first pipeline only, and so do the loop body and
-        its wrapper of a ``parallel=True`` kernel marked ``linked="body"`` (each a
-        library of its own, linked into the kernel: two more levels); everything else,
+        ``njit(linked=True)`` gets the first pipeline only (the loop body and the
+        wrappers of a ``parallel=True`` kernel marked ``linked="body"``, each a library
+        of its own linked into the kernel, get none: :func:`_defer_machine_code`); everything else,
         every numba function of a user's own included, is compiled exactly as numba
         does.
 
@@ -80,14 +90,13 @@ if JIT_ENABLED:
         if full is None or not hasattr(compiler, "DefaultPassBuilder") or not all(
                 hasattr(typed_passes, n) for n in ("AnnotateTypes", "NativeParforLowering")):
             return None  # pragma: no cover - another numba
-        in_body = [0]  # > 0 while a kernel marked linked="body" is lowered
+        in_body = _IN_BODY  # > 0 while a kernel marked linked="body" is lowered
 
         def is_linked(library):
             if getattr(library, "_inerter_linked", False):
                 return True
             name = library.name
-            return in_body[0] > 0 and (name == "parallelgufuncwrapper"
-                                       or name.startswith("__numba_parfor_gufunc_"))
+            return in_body[0] > 0 and _is_body_library(name)
 
         if getattr(lib, "_inerter_full", None) is None:
             def optimise(self):
@@ -177,6 +186,15 @@ if JIT_ENABLED:
         point, which then serves every later call.  A caller's own machine code is what
         runs, in the compiling process too (where it used to call its callees' own
         copies).  Where numba's internals differ from these, nothing is changed.
+
+        The loop body of a ``parallel=True`` kernel marked ``linked="body"`` and numba's
+        two wrappers around it (the gufunc's and the parallel launcher's, each a library
+        that links the one before) are waiting libraries too, from the moment they are
+        finalised while the kernel is lowered: each used to be optimised and compiled to
+        machine code of its own, the whole chain linked in every time, before the kernel's
+        module did it all again.  Only the kernel's own code runs, as in a process that
+        loads it from the cache.  The lanes kernel's first compile went from about 51 s
+        to 34 s, the same bits (``ab_results``).
         """
         import llvmlite.binding as ll
         from numba.core import codegen, cpu, dispatcher
@@ -206,6 +224,9 @@ if JIT_ENABLED:
         prefix = ".numba.unresolved$"
 
         def ir_finalize(self):
+            if (_IN_BODY[0] > 0 and not getattr(self, "_inerter_ir", False)
+                    and _is_body_library(self.name)):
+                self._inerter_linked = self._inerter_ir = True
             module = self._final_module
             unresolved.update(gv.name[len(prefix):] for gv in module.global_variables
                               if gv.name.startswith(prefix))
