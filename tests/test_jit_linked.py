@@ -251,6 +251,9 @@ def test_a_parallel_kernels_loop_body_is_marked_only_where_asked(monkeypatch):
     assert not [k for k in marked_runs if k.startswith("__numba_parfor_gufunc_")]
     assert "parallelgufuncwrapper" not in marked_runs
     assert not [k for k in marked_runs if "_GufuncWrapper" in k]
+    launchers = [x for x in next(iter(marked.overloads.values())).library._linking_libraries
+                 if x.name == "parallelgufuncwrapper"]
+    assert launchers and all(getattr(x, "_inerter_ir", False) for x in launchers)
     kernel = marked_runs[next(iter(marked.overloads.values())).library.name]
     assert kernel and kernel.count("full") == kernel.count("cheap")  # itself: as numba
     bodies = [k for k in users_runs if k.startswith("__numba_parfor_gufunc_")]

@@ -42,14 +42,16 @@ if JIT_ENABLED:
             kwargs.setdefault("pipeline_class", _Compilers[linked == "body"])
         return _numba.njit(*args, **kwargs)
 
-    _IN_BODY = [0]
+    _IN_BODY = [0]  # > 0 while a kernel marked linked="body" is lowered
 
-    def _is_body_library(name):
-        """Whether a library made while a ``linked="body"`` kernel is lowered is its loop
-        body's or numba's wrappers around it (the gufunc, its ufunc wrapper, the parallel
-        launcher)."""
-        return (name == "parallelgufuncwrapper" or name.startswith("__numba_parfor_gufunc_")
-                or name.startswith("<numba.np.ufunc.wrappers._GufuncWrapper object"))
+    def _is_body_library(library):
+        """Whether ``library`` is the loop body of a ``linked="body"`` kernel being
+        lowered, or one of numba's wrappers around it (the gufunc, its ufunc wrapper, the
+        parallel launcher)."""
+        name = library.name
+        return _IN_BODY[0] > 0 and (
+            name == "parallelgufuncwrapper" or name.startswith("__numba_parfor_gufunc_")
+            or name.startswith("<numba.np.ufunc.wrappers._GufuncWrapper object"))
 
     def _optimise_once():
         """Compile the engine's inner kernels with one LLVM module pipeline, not two.
@@ -90,13 +92,8 @@ if JIT_ENABLED:
         if full is None or not hasattr(compiler, "DefaultPassBuilder") or not all(
                 hasattr(typed_passes, n) for n in ("AnnotateTypes", "NativeParforLowering")):
             return None  # pragma: no cover - another numba
-        in_body = _IN_BODY  # > 0 while a kernel marked linked="body" is lowered
-
         def is_linked(library):
-            if getattr(library, "_inerter_linked", False):
-                return True
-            name = library.name
-            return in_body[0] > 0 and _is_body_library(name)
+            return getattr(library, "_inerter_linked", False) or _is_body_library(library)
 
         if getattr(lib, "_inerter_full", None) is None:
             def optimise(self):
@@ -135,11 +132,11 @@ if JIT_ENABLED:
             _name = "inerter_native_parfor_lowering"
 
             def run_pass(self, state):
-                in_body[0] += 1
+                _IN_BODY[0] += 1
                 try:
                     return super().run_pass(state)
                 finally:
-                    in_body[0] -= 1
+                    _IN_BODY[0] -= 1
 
         def compiler_for(edit):
             """numba's nopython pipeline, edited by ``edit(pass_manager)``."""
@@ -224,8 +221,7 @@ if JIT_ENABLED:
         prefix = ".numba.unresolved$"
 
         def ir_finalize(self):
-            if (_IN_BODY[0] > 0 and not getattr(self, "_inerter_ir", False)
-                    and _is_body_library(self.name)):
+            if not getattr(self, "_inerter_ir", False) and _is_body_library(self):
                 self._inerter_linked = self._inerter_ir = True
             module = self._final_module
             unresolved.update(gv.name[len(prefix):] for gv in module.global_variables
